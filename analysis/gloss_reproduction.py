@@ -34,7 +34,7 @@ small areas,
    angle.
 
 The display is calibrated first by the same simulated instrument in a dark
-room, as in :mod:`surfacedisplay.display.screen_validation` (on-axis peak
+room, as in :mod:`surfacedisplay.lab.screen_validation` (on-axis peak
 320 cd/m²), unless a calibration file is given.
 
 Samples: the paper's gloss levels (100%, 98% and 95% to 60% in steps of 5%)
@@ -236,23 +236,6 @@ def model_luminance(sample: GlossSample, theta_rad: np.ndarray, gonio: Goniomete
     return out
 
 
-def _calibrated_simulated_display(seed: int, peak_cd_m2: float):
-    """Calibrate the simulated panel with the simulated PR-655 in a dark room; on-axis peak restricted."""
-    from surfacedisplay.display.characterize import characterize
-    from surfacedisplay.display.measurements import run_plan, standard_plan
-    from surfacedisplay.display.rigs import SimulatedRig
-    from surfacedisplay.display.simulated_panel import SimulatedPanel
-
-    panel = SimulatedPanel.default()
-    with SimulatedRig(panel, seed=seed) as rig:
-        data = run_plan(standard_plan(seed=seed), rig)
-    model, _ = characterize(data)
-    headroom = (peak_cd_m2 - float(model.black_xyz()[1])) / float(model.luminance_weights.sum())
-    if not 0 < headroom <= 1:
-        raise InputError(f"gloss validation: peak {peak_cd_m2} cd/m² is outside the simulated display's range")
-    return panel, model.with_settings(headroom=headroom)
-
-
 def gloss_reproduction(samples: Sequence[GlossSample] = GLOSS_SAMPLES, angles_deg: Sequence[float] | None = None,
                        gonio: Goniometer = Goniometer(), *, model=None, seed: int = 0,
                        peak_cd_m2: float = 320.0) -> dict[str, Any]:
@@ -283,9 +266,10 @@ def gloss_reproduction(samples: Sequence[GlossSample] = GLOSS_SAMPLES, angles_de
         errors (peak ratio, RMS of log10 luminance).
     """
     from surfacedisplay.devices.pr655 import PR655
-    from surfacedisplay.devices.pr655_twin import PR655Twin
+    from surfacedisplay.lab.calibration import calibrate_simulated_display
+    from surfacedisplay.lab.pr655_twin import PR655Twin
     from surfacedisplay.display.final_pass import final_pass
-    from surfacedisplay.display.simulated_panel import SimulatedPanel
+    from surfacedisplay.lab.simulated_panel import SimulatedPanel
     from surfacedisplay.geometry import DisplayPose
     from surfacedisplay.lighting import LightBooth, LightSource
     from surfacedisplay.render.reference import render
@@ -300,7 +284,8 @@ def gloss_reproduction(samples: Sequence[GlossSample] = GLOSS_SAMPLES, angles_de
     if not samples:
         raise InputError("gloss validation: no samples")
     if model is None:
-        panel, model = _calibrated_simulated_display(seed, peak_cd_m2)
+        calibrated = calibrate_simulated_display(seed=seed, peak_cd_m2=peak_cd_m2)
+        panel, model = calibrated.panel, calibrated.model
         calibration = "simulated PR-655, dark room, on axis"
     else:
         panel, calibration = SimulatedPanel.default(), "given"

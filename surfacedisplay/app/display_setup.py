@@ -11,22 +11,18 @@ the display the simulation stands for.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
-
-from surfacedisplay.errors import InputError
-
-#: On-axis peak of the simulated calibration (ImpastoR: 320 of 400 cd/m²).
-SIMULATED_PEAK_CD_M2 = 320.0
+from surfacedisplay.display.calibration_io import read_calibration
+from surfacedisplay.display.model import DisplayModel
+from surfacedisplay.lab.calibration import PEAK_CD_M2 as SIMULATED_PEAK_CD_M2
+from surfacedisplay.lab.calibration import calibrate_simulated_display
 
 
-def load_display_model(path: str | Path) -> Any:
+def load_display_model(path: str | Path) -> DisplayModel:
     """The :class:`~surfacedisplay.display.DisplayModel` of a calibration file."""
-    from surfacedisplay.display.calibration_io import read_calibration
-
     return read_calibration(path).model
 
 
-def simulated_display_model(peak_cd_m2: float = SIMULATED_PEAK_CD_M2, seed: int = 0) -> Any:
+def simulated_display_model(peak_cd_m2: float = SIMULATED_PEAK_CD_M2, seed: int = 0) -> DisplayModel:
     """Calibrate the simulated display and return its model.
 
     Parameters
@@ -40,18 +36,4 @@ def simulated_display_model(peak_cd_m2: float = SIMULATED_PEAK_CD_M2, seed: int 
     -------
     surfacedisplay.display.DisplayModel
     """
-    from surfacedisplay.devices.pr655_twin import InstrumentNoise
-    from surfacedisplay.display.characterize import characterize
-    from surfacedisplay.display.measurements import run_plan, standard_plan
-    from surfacedisplay.display.rigs import SimulatedRig
-    from surfacedisplay.display.simulated_panel import SimulatedPanel
-
-    panel = SimulatedPanel.default()
-    with SimulatedRig(panel, noise=InstrumentNoise(), exposure_ms=5, seed=seed) as rig:
-        data = run_plan(standard_plan(seed=seed), rig)
-    model, _ = characterize(data)
-    black_y = float(model.black_xyz()[1])
-    headroom = (peak_cd_m2 - black_y) / float(model.luminance_weights.sum())
-    if not 0 < headroom <= 1:
-        raise InputError(f"simulated display: peak {peak_cd_m2:g} cd/m² is outside its range")
-    return model.with_settings(headroom=headroom)
+    return calibrate_simulated_display(seed=seed, peak_cd_m2=peak_cd_m2).model

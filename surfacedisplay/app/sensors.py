@@ -89,7 +89,7 @@ class SensorHub:
     Parameters
     ----------
     drivers
-        Kind to driver (:attr:`surfacedisplay.devices.hardware.DeviceSet.drivers`).
+        Kind to driver (:attr:`surfacedisplay.lab.hardware.DeviceSet.drivers`).
     booth_monitor
         The classifier running on the spectrometer's samples; its state is
         the spectrometer's reading. Required when a spectrometer is given.

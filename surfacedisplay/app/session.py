@@ -53,7 +53,7 @@ class LiveConfig:
         Calibration file of the display (None: the simulated display, calibrated
         on the spot; with real hardware a warning says the codes are not for it).
     motion, faults
-        What the simulated twins do (:mod:`surfacedisplay.app.simulation`).
+        What the simulated twins do (:mod:`surfacedisplay.lab.simulation`).
     late_latch
         Latch each frame as late as the next refresh allows.
     sync_latch
@@ -149,7 +149,7 @@ class LiveSession:
     # -- opening ---------------------------------------------------------------------------
     def _open(self) -> None:
         from surfacedisplay.app.display_setup import load_display_model, simulated_display_model
-        from surfacedisplay.devices.hardware import load_hardware, open_devices
+        from surfacedisplay.lab.hardware import load_hardware, open_devices
         from surfacedisplay.render.scene import Scene
 
         from surfacedisplay.app.window import LiveWindow
@@ -174,7 +174,7 @@ class LiveSession:
         if self.devices.spectrometer is not None:
             self.booth_monitor = self._booth_monitor()
         if config.simulate:
-            from surfacedisplay.app.simulation import place_twins
+            from surfacedisplay.lab.simulation import place_twins
 
             place_twins(self.devices, self.scene)
         self.devices.start()
@@ -296,7 +296,7 @@ class LiveSession:
         5 ms a device's reader thread that wakes while the loop runs Python
         code can wait that long for the GIL before it decodes its sample.
         """
-        from surfacedisplay.app.simulation import Choreography
+        from surfacedisplay.lab.simulation import Choreography
 
         if not self._opened:
             raise DeviceError("live session is not open")

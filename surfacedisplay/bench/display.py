@@ -36,8 +36,9 @@ def _model(path: str | None, seed: int):
 
         return read_calibration(path).model, f"file {path}"
     from surfacedisplay.display.characterize import characterize
-    from surfacedisplay.display.measurements import run_plan, standard_plan
-    from surfacedisplay.display.rigs import SimulatedRig
+    from surfacedisplay.display.measurements import standard_plan
+    from surfacedisplay.lab.measure import run_plan
+    from surfacedisplay.lab.rigs import SimulatedRig
 
     with SimulatedRig(seed=seed) as rig:
         data = run_plan(standard_plan(angles_deg=range(-30, 31, 5), seed=seed), rig)

@@ -7,7 +7,7 @@ next refresh allows; ``sync-latch``, free-running, but a frame whose latch
 comes shortly before a slow device's next sample waits for it,
 :mod:`surfacedisplay.app.arrivals`) it runs, for ``--seconds``:
 
-* the three twins in a process of their own (:mod:`surfacedisplay.app.twin_host`:
+* the three twins in a process of their own (:mod:`surfacedisplay.lab.twin_host`:
   booth spectrometer and accelerometer on pseudo-terminals, opentrack over
   UDP on 127.0.0.1, the demo motion: head sway, display rocking, booth
   switched every 5 s), as real devices would be outside the live process;
@@ -155,7 +155,7 @@ def _run_size(size: tuple[int, int], mode: str, args: argparse.Namespace, calibr
     folder.mkdir(parents=True, exist_ok=True)
     twins_dir = folder / "twins"
     host = subprocess.Popen(
-        [sys.executable, "-m", "surfacedisplay.app.twin_host", str(twins_dir), "--scene", args.scene, "--motion", "demo", "--tracker-hz", str(args.tracker_hz)],
+        [sys.executable, "-m", "surfacedisplay.lab.twin_host", str(twins_dir), "--scene", args.scene, "--motion", "demo", "--tracker-hz", str(args.tracker_hz)],
         stdin=subprocess.PIPE,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,

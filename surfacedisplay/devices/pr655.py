@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from surfacedisplay.display.radiometry import radiance_to_xyz
+from surfacedisplay.spectral.radiometry import radiance_to_xyz
 from surfacedisplay.errors import DeviceError
 
 #: Wavelength sampling (start, end, step) in nm of each supported model.
@@ -126,7 +126,7 @@ def wavelengths_for(model: str) -> np.ndarray:
 def spectrum_xyz(wavelengths_nm: np.ndarray, radiance: np.ndarray) -> np.ndarray:
     """Absolute XYZ (Y in cd/m²) of a measured spectrum (colour-science integration).
 
-    See :func:`surfacedisplay.display.radiometry.radiance_to_xyz`.
+    See :func:`surfacedisplay.spectral.radiometry.radiance_to_xyz`.
     """
     return radiance_to_xyz(wavelengths_nm, radiance)
 

@@ -63,7 +63,7 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -89,6 +89,18 @@ RATE_HZ = 5.0
 SEQ_MODULUS = 65536
 #: Name of the dark booth.
 OFF = "off"
+
+
+class BoothLight(Protocol):
+    """What a spectrometer twin watches: the booth's light now.
+
+    :class:`surfacedisplay.lab.booth_light.SimulatedBoothLight` is the one the
+    simulated lab uses.
+    """
+
+    def state(self) -> tuple[str, np.ndarray]:
+        """The source on now and its (81,) spectral radiance at the sensor (zeros when off)."""
+        ...
 #: Wavelength sampling of the simulated spectrometer (first, step, count): 380–780 nm every 10 nm.
 TWIN_SAMPLING_NM = (380.0, 10.0, 41)
 
@@ -176,71 +188,6 @@ def resample_to_grid(wavelengths_nm: np.ndarray, values: np.ndarray, resampler: 
     if resampler is not None:
         return resampler(v)
     return as_spectrum(v, wl, name="booth spectrum")
-
-
-# -- the simulated booth light --------------------------------------------------------------
-
-
-class SimulatedBoothLight:
-    """The light of the simulated booth: a set of sources, one of them on (or none).
-
-    Parameters
-    ----------
-    sources
-        Name to (81,) spectral radiance at the booth sensor; the default
-        booth's sources as its sensor sees them when None
-        (:func:`surfacedisplay.lighting.classify.booth_sensor_spectra`).
-    source
-        The source on at the start, or ``"off"``.
-    """
-
-    def __init__(self, sources: Mapping[str, np.ndarray] | None = None, source: str = "D65") -> None:
-        from surfacedisplay.lighting.classify import booth_sensor_spectra
-        from surfacedisplay.spectral import as_spectrum
-
-        raw = booth_sensor_spectra() if sources is None else sources
-        self.sources = {name: as_spectrum(spectrum, name=f"booth source {name}") for name, spectrum in raw.items()}
-        if OFF in self.sources:
-            raise InputError(f"booth source name {OFF!r} is reserved for the dark booth")
-        self._lock = threading.Lock()
-        self._source = OFF
-        self.switched_at_ns = time.perf_counter_ns()
-        self.switch(source)
-
-    @classmethod
-    def from_booth(cls, booth: Any, source: str = "D65") -> "SimulatedBoothLight":
-        """The light of a :class:`surfacedisplay.lighting.LightBooth` as its sensor sees it."""
-        from surfacedisplay.lighting.classify import booth_sensor_spectra
-
-        return cls(booth_sensor_spectra(booth), source)
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        """Source names (without ``"off"``)."""
-        return tuple(self.sources)
-
-    @property
-    def source(self) -> str:
-        """The source on now, or ``"off"``."""
-        with self._lock:
-            return self._source
-
-    def switch(self, source: str) -> None:
-        """Switch the booth to ``source`` (or ``"off"``)."""
-        if source != OFF and source not in self.sources:
-            raise InputError(f"booth has no source {source!r} (has: {', '.join(self.sources)}, off)")
-        with self._lock:
-            self._source = source
-            self.switched_at_ns = time.perf_counter_ns()
-
-    def state(self) -> tuple[str, np.ndarray]:
-        """The source on now and its (81,) spectral radiance (zeros when off)."""
-        from surfacedisplay.spectral import N_WAVELENGTHS
-
-        with self._lock:
-            name = self._source
-        spectrum = np.zeros(N_WAVELENGTHS) if name == OFF else self.sources[name]
-        return name, spectrum
 
 
 # -- the serial protocol ------------------------------------------------------------------------
@@ -388,7 +335,7 @@ class BoothSpectrometerTwin(SerialTwin):
     Parameters
     ----------
     light
-        The booth light it watches; a new :class:`SimulatedBoothLight` when None.
+        The booth light it watches (:class:`surfacedisplay.lab.booth_light.SimulatedBoothLight`).
     dark_noise
         Standard deviation of the dark noise, W sr⁻¹ m⁻² nm⁻¹.
     integration_time_s
@@ -401,7 +348,7 @@ class BoothSpectrometerTwin(SerialTwin):
 
     def __init__(
         self,
-        light: SimulatedBoothLight | None = None,
+        light: BoothLight,
         *,
         dark_noise: float = 2e-5,
         integration_time_s: float = 0.1,
@@ -409,7 +356,7 @@ class BoothSpectrometerTwin(SerialTwin):
         name: str = "spectrometer",
     ) -> None:
         super().__init__(name, 1.0 / RATE_HZ)
-        self.light = light if light is not None else SimulatedBoothLight()
+        self.light = light
         self.dark_noise = float(dark_noise)
         self.integration_time_s = float(integration_time_s)
         self._rng = np.random.default_rng(seed)
@@ -639,7 +586,7 @@ class SeabreezeTwin:
 
     def __init__(
         self,
-        light: SimulatedBoothLight | None = None,
+        light: BoothLight,
         *,
         counts_per_radiance_s: float = 2.0e7,
         dark_noise_counts: float = 8.0,
@@ -647,7 +594,7 @@ class SeabreezeTwin:
     ) -> None:
         from surfacedisplay.spectral import WAVELENGTHS
 
-        self.light = light if light is not None else SimulatedBoothLight()
+        self.light = light
         self.pixel_wavelengths_nm = np.linspace(340.0, 1020.0, 2048)
         self.counts_per_radiance_s = float(counts_per_radiance_s)
         self.dark_noise_counts = float(dark_noise_counts)

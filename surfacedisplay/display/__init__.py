@@ -15,8 +15,9 @@ Public API
     The fit from measurements (:mod:`surfacedisplay.display.characterize`).
 ``final_pass``
     Target XYZ image to digital counts (:mod:`surfacedisplay.display.final_pass`).
-``SimulatedPanel``
-    The simulated LCD the PR-655 twin measures (:mod:`surfacedisplay.display.simulated_panel`).
+
+The simulated LCD, the instruments in front of it and the measurement
+procedures live in :mod:`surfacedisplay.lab`: the model knows no driver.
 """
 
 from surfacedisplay.display.angular import AngularQuadric, FalloffModel
@@ -26,7 +27,6 @@ from surfacedisplay.display.flare import FlareLights, ScreenReflectance, screen_
 from surfacedisplay.display.gamut import GamutPolicy
 from surfacedisplay.display.lut import COUNT_MAX, LUT_SIZE
 from surfacedisplay.display.model import DisplayModel, InverseResult
-from surfacedisplay.display.simulated_panel import SimulatedPanel
 
 __all__ = [
     "AngularQuadric",
@@ -43,5 +43,4 @@ __all__ = [
     "LUT_SIZE",
     "DisplayModel",
     "InverseResult",
-    "SimulatedPanel",
 ]

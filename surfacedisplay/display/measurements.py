@@ -1,7 +1,7 @@
 """Measurement sets for characterization: what is shown, from where, and what was read.
 
 A *plan* is the list of patches to show (:class:`PlannedPatch`); running it
-(:func:`run_plan`) through a :class:`MeasurementRig` gives a
+through a rig (:func:`surfacedisplay.lab.measure.run_plan`) gives a
 :class:`MeasurementSet`. The standard plan (:func:`standard_plan`) is the one
 of ImpastoR section 3.4: on axis the white, the black, ramps of red, green,
 blue and neutral, a random training set sampling the gamut (for the Day,
@@ -21,9 +21,8 @@ portrait one (|α|, π/2 or −π/2).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 
@@ -245,82 +244,3 @@ def standard_plan(
                     drive = quantised_drive(rng.random(3), input_bits)
                     plan.append(PlannedPatch("verification", f"x{index:03d}", drive, theta, phi))
     return plan
-
-
-class MeasurementRig(Protocol):
-    """A display with an instrument in front of it."""
-
-    description: str
-
-    def set_view(self, theta_rad: float, phi_rad: float) -> None:
-        """Place the instrument at the view (a real rig asks the operator)."""
-
-    def show(self, drive: tuple[float, float, float]) -> None:
-        """Show a full-screen patch of normalised drive levels."""
-
-    def measure(self) -> tuple[np.ndarray, int]:
-        """Measure: (XYZ (3,), perf_counter_ns stamp)."""
-
-
-def run_plan(
-    plan: Sequence[PlannedPatch],
-    rig: MeasurementRig,
-    *,
-    input_bits: int = 10,
-    progress: Callable[[int, int], None] | None = None,
-    light_not_constant_tries: int = 3,
-) -> MeasurementSet:
-    """Show and measure every patch of ``plan`` in order.
-
-    The view changes only when the plan moves to another view. A measurement
-    that fails with "light not constant" (status −1) is repeated up to
-    ``light_not_constant_tries`` times; every other error propagates, so a
-    caller writes nothing half-done.
-
-    Parameters
-    ----------
-    plan
-        The patches.
-    rig
-        Display and instrument.
-    input_bits
-        Framebuffer depth the plan was made for.
-    progress
-        Called as ``progress(done, total)`` after each patch.
-    light_not_constant_tries
-        Attempts per patch when the light was not constant.
-
-    Returns
-    -------
-    MeasurementSet
-    """
-    from surfacedisplay.devices.pr655 import LightNotConstantError
-
-    measurements: list[Measurement] = []
-    view: tuple[float, float] | None = None
-    for index, patch in enumerate(plan):
-        if view != (patch.theta_rad, patch.phi_rad):
-            view = (patch.theta_rad, patch.phi_rad)
-            rig.set_view(*view)
-        rig.show(patch.drive)
-        for attempt in range(light_not_constant_tries):
-            try:
-                xyz, t_ns = rig.measure()
-                break
-            except LightNotConstantError:
-                if attempt == light_not_constant_tries - 1:
-                    raise
-        measurements.append(
-            Measurement(
-                group=patch.group,
-                label=patch.label,
-                drive=np.asarray(patch.drive, dtype=float),
-                theta_rad=patch.theta_rad,
-                phi_rad=patch.phi_rad,
-                xyz=np.asarray(xyz, dtype=float),
-                t_ns=int(t_ns),
-            )
-        )
-        if progress is not None:
-            progress(index + 1, len(plan))
-    return MeasurementSet(tuple(measurements), input_bits=input_bits)

@@ -28,6 +28,7 @@ pixel, and its drive is brought to the panel's limit by the same policy.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -146,6 +147,36 @@ class DisplayModel:
     def with_settings(self, **changes: object) -> "DisplayModel":
         """A copy with some fields changed (for example ``headroom`` or ``gamut_policy``)."""
         return dataclasses.replace(self, **changes)
+
+    def with_peak_luminance(self, peak_cd_m2: float) -> "DisplayModel":
+        """A copy whose on-axis peak white is ``peak_cd_m2`` (sets the headroom).
+
+        ImpastoR restricted its 400 cd/m² display to a 320 cd/m² peak to leave
+        headroom for the fall-off compensation (Ferwerda 2014, section 3.4).
+
+        Parameters
+        ----------
+        peak_cd_m2
+            On-axis luminance of the brightest white the model will show, cd/m².
+
+        Raises
+        ------
+        InputError
+            When the peak is not between the display's black and its full white.
+
+        Notes
+        -----
+        The headroom is the fraction of the range above black that is used:
+        ``(peak - black) / (white - black)``; a peak at full white keeps
+        headroom 1.
+        """
+        black_y = float(self.black_xyz()[1])
+        white_y = black_y + float(self.luminance_weights.sum())
+        headroom = (float(peak_cd_m2) - black_y) / (white_y - black_y)
+        if not (math.isfinite(headroom) and 0 < headroom <= 1):
+            raise InputError(f"peak {peak_cd_m2:g} cd/m² is outside the display's range "
+                             f"({black_y:.2f}..{white_y:.1f} cd/m²)")
+        return self.with_settings(headroom=headroom)
 
     # -- Eq. 1 -----------------------------------------------------------------------------------
     def counts_to_scalars(self, counts: np.ndarray) -> np.ndarray:

@@ -24,7 +24,7 @@ from surfacedisplay.errors import InputError
 @pytest.fixture(scope="module")
 def reports(tmp_path_factory):
     """The JSON of 'validate color --json' and 'validate color --screen --json', run here."""
-    from surfacedisplay.display.screen_validation import validate_screen
+    from surfacedisplay.lab.screen_validation import validate_screen
     from surfacedisplay.spectral import ChannelBasis
     from surfacedisplay.spectral.validation import validate_color
 

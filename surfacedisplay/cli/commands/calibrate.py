@@ -86,7 +86,8 @@ def run(args: argparse.Namespace) -> int:
 
     from surfacedisplay.display.calibration_io import Calibration, now_utc, write_calibration
     from surfacedisplay.display.characterize import characterize
-    from surfacedisplay.display.measurements import run_plan, standard_plan
+    from surfacedisplay.display.measurements import standard_plan
+    from surfacedisplay.lab.measure import run_plan
 
     _check(args)
     kind, device = _parse_instrument(args.instrument)
@@ -118,14 +119,10 @@ def run(args: argparse.Namespace) -> int:
     measured_s = time.perf_counter() - started
     model, report = characterize(data, headroom=args.headroom, gamut_policy=args.gamut_policy)
     if args.peak_cd_m2 is not None:
-        black_y = float(model.black_xyz()[1])
-        white_y = black_y + float(model.luminance_weights.sum())
-        headroom = (args.peak_cd_m2 - black_y) / (white_y - black_y)
-        if not 0 < headroom <= 1:
-            raise InputError(
-                f"--peak-cd-m2 {args.peak_cd_m2:g} is outside the display's range ({black_y:.2f}..{white_y:.1f} cd/m²)"
-            )
-        model = model.with_settings(headroom=headroom)
+        try:
+            model = model.with_peak_luminance(args.peak_cd_m2)
+        except InputError as error:
+            raise InputError(f"--peak-cd-m2: {error}") from None
     settings = {
         "ramp_levels": args.ramp_levels,
         "training": args.training,
@@ -174,15 +171,15 @@ def run(args: argparse.Namespace) -> int:
 
 def _open_rig(kind: str, device: str | None, args: argparse.Namespace):
     if kind == "simulated":
-        from surfacedisplay.devices.pr655_twin import InstrumentNoise
-        from surfacedisplay.display.rigs import SimulatedRig
-        from surfacedisplay.display.simulated_panel import SimulatedPanel
+        from surfacedisplay.lab.pr655_twin import InstrumentNoise
+        from surfacedisplay.lab.rigs import SimulatedRig
+        from surfacedisplay.lab.simulated_panel import SimulatedPanel
 
         exposure = 5 if args.exposure_ms is None else args.exposure_ms
         panel = SimulatedPanel.default(input_bits=args.input_bits)
         return SimulatedRig(panel, noise=InstrumentNoise(), exposure_ms=exposure, seed=args.seed)
     from surfacedisplay.display.patch_window import PatchWindow
-    from surfacedisplay.display.rigs import InstrumentRig
+    from surfacedisplay.lab.rigs import InstrumentRig
 
     window = PatchWindow(bits=args.input_bits)
     try:

@@ -59,7 +59,7 @@ def _latest_value(kind: str, driver: Any, monitor: Any) -> dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     """Handler of ``surfacedisplay devices``."""
-    from surfacedisplay.devices.hardware import load_hardware, open_devices
+    from surfacedisplay.lab.hardware import load_hardware, open_devices
     from surfacedisplay.errors import InputError
 
     if not (args.seconds >= 0 and math.isfinite(args.seconds)):

@@ -22,7 +22,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--screen",
         action="store_true",
         help="Table 1's screen output: rendered chart through the calibrated simulated display, "
-        "measured by the simulated PR-655 (see surfacedisplay.display.screen_validation)",
+        "measured by the simulated PR-655 (see surfacedisplay.lab.screen_validation)",
     )
     color.add_argument("--calibration", help="with --screen: a calibration JSON (default: calibrate the simulated display)")
     color.add_argument("--white-cd-m2", type=float, default=200.0, help="with --screen: perfect-white luminance (200)")
@@ -42,7 +42,7 @@ def run_color(args: argparse.Namespace) -> int:
             raise InputError(f"--channels: must be a positive integer, got {args.channels}")
         basis = ChannelBasis.default(args.channels)
     if args.screen:
-        from surfacedisplay.display.screen_validation import run_screen_command
+        from surfacedisplay.lab.screen_validation import run_screen_command
 
         return run_screen_command(args, basis)
     report = validate_color(basis)

@@ -98,7 +98,7 @@ class HighlightScript(Script):
     def __init__(self, session: LiveSession) -> None:
         super().__init__(session)
         self.phase = "settle"
-        from surfacedisplay.app.simulation import tracker_values_for
+        from surfacedisplay.lab.simulation import tracker_values_for
 
         base = session.scene
         self.eye_moved = np.asarray(base.observer_m) + np.asarray(HEAD_STEP_CM) / 100.0

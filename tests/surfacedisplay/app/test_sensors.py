@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from surfacedisplay.app.sensors import SensorHub
-from surfacedisplay.app.simulation import place_twins, tracker_values_for
-from surfacedisplay.devices.hardware import open_devices
+from surfacedisplay.lab.simulation import place_twins, tracker_values_for
+from surfacedisplay.lab.hardware import open_devices
 from surfacedisplay.devices.head_tracker import TrackerTransform
 from surfacedisplay.lighting.classify import BoothLightMonitor, SourceClassifier
 from surfacedisplay.render.scene import Scene

@@ -12,7 +12,7 @@ import pytest
 from surfacedisplay.devices.accelerometer import Accelerometer
 from surfacedisplay.devices.base import read_raw_log
 from surfacedisplay.devices.head_tracker import DEFAULT_PORT, HeadTracker
-from surfacedisplay.devices.hardware import HardwareConfig, load_hardware, open_devices
+from surfacedisplay.lab.hardware import HardwareConfig, load_hardware, open_devices
 from surfacedisplay.devices.spectrometer import OceanOpticsSpectrometer, PR655Spectrometer, SerialBoothSpectrometer
 from surfacedisplay.errors import InputError
 

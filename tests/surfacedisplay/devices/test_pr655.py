@@ -17,8 +17,8 @@ from surfacedisplay.devices.pr655 import (
     format_status,
     wavelengths_for,
 )
-from surfacedisplay.devices.pr655_twin import InstrumentNoise, PR655Twin
-from surfacedisplay.display.simulated_panel import SimulatedPanel
+from surfacedisplay.lab.pr655_twin import InstrumentNoise, PR655Twin
+from surfacedisplay.lab.simulated_panel import SimulatedPanel
 from surfacedisplay.errors import DeviceError
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from surfacedisplay.devices.base import Backoff, poll_until
-from surfacedisplay.devices.pr655_twin import PR655Twin
+from surfacedisplay.lab.pr655_twin import PR655Twin
 from surfacedisplay.devices.spectrometer import (
     OFF,
     BoothSpectrometerTwin,
@@ -17,11 +17,11 @@ from surfacedisplay.devices.spectrometer import (
     PR655Spectrometer,
     SeabreezeTwin,
     SerialBoothSpectrometer,
-    SimulatedBoothLight,
     format_spc_line,
     resample_to_grid,
 )
-from surfacedisplay.display.simulated_panel import SimulatedPanel
+from surfacedisplay.lab.booth_light import SimulatedBoothLight
+from surfacedisplay.lab.simulated_panel import SimulatedPanel
 from surfacedisplay.errors import DeviceError, InputError
 from surfacedisplay.spectral import WAVELENGTHS, ChannelBasis, datasets
 

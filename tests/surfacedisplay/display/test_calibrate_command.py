@@ -95,7 +95,7 @@ def test_bad_instrument_is_one_line():
 
 
 def test_missing_real_port_is_a_device_error(tmp_path, monkeypatch):
-    from surfacedisplay.display import rigs
+    from surfacedisplay.lab import rigs
 
     class NoWindow:
         bits = 10

@@ -7,12 +7,13 @@ import math
 import numpy as np
 import pytest
 
-from surfacedisplay.devices.pr655_twin import InstrumentNoise
+from surfacedisplay.lab.pr655_twin import InstrumentNoise
 from surfacedisplay.display.calibration_io import Calibration, now_utc, read_calibration, write_calibration
 from surfacedisplay.display.characterize import characterize
-from surfacedisplay.display.measurements import MeasurementSet, run_plan, standard_plan
-from surfacedisplay.display.rigs import SimulatedRig
-from surfacedisplay.display.simulated_panel import SimulatedPanel
+from surfacedisplay.display.measurements import MeasurementSet, standard_plan
+from surfacedisplay.lab.measure import run_plan
+from surfacedisplay.lab.rigs import SimulatedRig
+from surfacedisplay.lab.simulated_panel import SimulatedPanel
 from surfacedisplay.errors import DeviceError, InputError
 
 

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from surfacedisplay.devices.base import Backoff
-from surfacedisplay.devices.spectrometer import BoothSpectrometerTwin, SerialBoothSpectrometer, SimulatedBoothLight
+from surfacedisplay.devices.spectrometer import BoothSpectrometerTwin, SerialBoothSpectrometer
+from surfacedisplay.lab.booth_light import SimulatedBoothLight
 from surfacedisplay.errors import InputError
 from surfacedisplay.lighting.classify import (
     OFF,

@@ -46,6 +46,7 @@ from surfacedisplay.display.final_pass import final_pass
 from surfacedisplay.display.flare import FlareLights, illuminance, screen_flare
 from surfacedisplay.display.model import DisplayModel
 from surfacedisplay.errors import InputError
+from surfacedisplay.lab.calibration import calibrate_simulated_display
 
 #: Sources of Table 1.
 SCREEN_ILLUMINANTS = ("D65", "D50", "A")
@@ -133,23 +134,12 @@ class ValidationBooth:
 
 
 def _calibrate_simulated(panel, *, seed: int, peak_cd_m2: float) -> tuple[DisplayModel, dict]:
-    from surfacedisplay.display.characterize import characterize
-    from surfacedisplay.display.measurements import run_plan, standard_plan
-    from surfacedisplay.display.rigs import SimulatedRig
-
-    plan = standard_plan(seed=seed)
-    with SimulatedRig(panel, seed=seed) as rig:
-        data = run_plan(plan, rig)
-    model, report = characterize(data)
-    black_y = float(model.black_xyz()[1])
-    headroom = (peak_cd_m2 - black_y) / float(model.luminance_weights.sum())
-    if not 0 < headroom <= 1:
-        raise InputError(f"screen validation: peak {peak_cd_m2} cd/m² is outside the simulated display's range")
-    model = model.with_settings(headroom=headroom)
+    calibration = calibrate_simulated_display(panel=panel, seed=seed, peak_cd_m2=peak_cd_m2)
+    model = calibration.model
     return model, {
         "source": "simulated PR-655, dark room, on axis",
-        "measurements": len(data.measurements),
-        "verification_on_axis": report.verification_on_axis.to_dict(),
+        "measurements": len(calibration.measurements.measurements),
+        "verification_on_axis": calibration.report.verification_on_axis.to_dict(),
         "peak_white_cd_m2": round(float(model.peak_white_xyz()[1]), 2),
     }
 
@@ -192,9 +182,9 @@ def validate_screen(
         JSON-able report: per source ``all``, ``in_gamut``, ``out_of_gamut`` statistics,
         ``n_out_of_gamut`` and the patch names, the simulation column, flare, and the calibration.
     """
-    from surfacedisplay.devices.pr655_twin import PR655Twin, TwinRoom
+    from surfacedisplay.lab.pr655_twin import PR655Twin, TwinRoom
     from surfacedisplay.devices.pr655 import PR655
-    from surfacedisplay.display.simulated_panel import SimulatedPanel
+    from surfacedisplay.lab.simulated_panel import SimulatedPanel
     from surfacedisplay.spectral import ChannelBasis, WAVELENGTHS, datasets, delta_e00, illuminant_xyz, spectral_xyz
 
     if not white_cd_m2 > 0:

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from experiments.demo.pipeline import default_protocol, run_demo
+from surfacedisplay_demo.pipeline import default_protocol, run_demo
 from surfacedisplay.cli.main import main
 from surfacedisplay.errors import InputError
 

@@ -65,8 +65,8 @@ class SimulatedRig:
         seed: int = 0,
         model: str = "PR-655",
     ) -> None:
-        from surfacedisplay.devices.pr655_twin import PR655Twin
-        from surfacedisplay.display.simulated_panel import SimulatedPanel
+        from surfacedisplay.lab.pr655_twin import PR655Twin
+        from surfacedisplay.lab.simulated_panel import SimulatedPanel
 
         self.panel = panel if panel is not None else SimulatedPanel.default()
         self.twin = PR655Twin(self.panel, model=model, noise=noise, room=room, seed=seed).start()

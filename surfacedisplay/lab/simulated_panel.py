@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from surfacedisplay.display.radiometry import radiance_to_xyz
+from surfacedisplay.spectral.radiometry import radiance_to_xyz
 from surfacedisplay.errors import InputError
 
 #: Name of the colour-science primaries the default panel uses.

@@ -3,7 +3,7 @@
 The twin answers the instrument's bytes (see :mod:`surfacedisplay.devices.pr655`)
 on the master side of a :class:`~surfacedisplay.devices.pty.PtyPort`, so the
 real driver opens :attr:`PR655Twin.path` with pyserial. What it measures is a
-:class:`~surfacedisplay.display.simulated_panel.SimulatedPanel` showing the
+:class:`~surfacedisplay.lab.simulated_panel.SimulatedPanel` showing the
 patch last set with :meth:`PR655Twin.show`, seen from the view set with
 :meth:`PR655Twin.set_view`, plus — when a :class:`TwinRoom` is given — the
 light the screen reflects from the booth's lights (the flare physics of
@@ -33,7 +33,7 @@ import numpy as np
 from surfacedisplay.devices.pr655 import format_status, spectrum_xyz, wavelengths_for
 from surfacedisplay.devices.pty import PtyPort
 from surfacedisplay.display.flare import FlareLights, ScreenReflectance, diffuse_flare, specular_flare_from_lights
-from surfacedisplay.display.simulated_panel import SimulatedPanel
+from surfacedisplay.lab.simulated_panel import SimulatedPanel
 from surfacedisplay.errors import InputError
 
 #: Planck constant times the speed of light, J m (photon radiance in the M5 header).

@@ -73,7 +73,7 @@ def place_twins(devices: Any, scene: Any, transform: Any = None) -> None:
     Parameters
     ----------
     devices
-        A simulated :class:`~surfacedisplay.devices.hardware.DeviceSet` (before or after start).
+        A simulated :class:`~surfacedisplay.lab.hardware.DeviceSet` (before or after start).
     scene
         The base scene.
     transform

@@ -1,4 +1,7 @@
-"""``surfacedisplay demo [--out DIR] [--subjects N]``: the neutral-point study end to end, simulated."""
+"""``surfacedisplay demo [--out DIR] [--subjects N]``: the neutral-point study end to end, simulated.
+
+Registered through the ``surfacedisplay.commands`` entry point ``demo``.
+"""
 
 from __future__ import annotations
 
@@ -27,7 +30,7 @@ def handle(args: argparse.Namespace) -> int:
     import json
     import sys
 
-    from experiments.demo.pipeline import run_demo
+    from surfacedisplay_demo.pipeline import run_demo
 
     say = (lambda line: print(line, file=sys.stderr)) if args.json else print
     summary = run_demo(args.out, subjects=args.subjects, renderer=args.renderer, protocol_path=args.protocol,

@@ -1,15 +1,15 @@
 """``run_demo``: the neutral-point study for a few simulated subjects, end to end.
 
 1. The simulated panel is calibrated through the simulated PR-655
-   (:mod:`experiments.demo.calibration`).
+   (:mod:`surfacedisplay_demo.calibration`).
 2. Each subject (``S1`` .. ``SN``; the protocol's Latin square gives each its
    block order) runs ``protocols/neutral_point.yaml``: the session runner
    builds every array with the ``patch_array`` generator, the
-   :class:`~experiments.demo.presenter.SurfaceDisplayPresenter` switches the
+   :class:`~surfacedisplay_demo.presenter.SurfaceDisplayPresenter` switches the
    booth per block and renders each frame headless (the GPU renderer through
    EGL) and through the display's final pass, and the protocol's simulated
    observer answers key by key on the HID keypad twin
-   (:class:`~experiments.demo.keypad.KeypadObserver`). Every trial is committed
+   (:class:`~surfacedisplay_demo.keypad.KeypadObserver`). Every trial is committed
    to ``DIR/sessions.sqlite``.
 3. The data folder is exported to Psych-DS (``DIR/psychds/``), the white
    points and degrees of adaptation are computed from the stored trials, and
@@ -36,7 +36,7 @@ OUTPUTS = ("sessions.sqlite", "sessions.sqlite-wal", "sessions.sqlite-shm", "psy
 
 def default_protocol() -> Path:
     """``protocols/neutral_point.yaml`` of the project."""
-    return Path(__file__).resolve().parents[2] / "protocols" / "neutral_point.yaml"
+    return Path(__file__).resolve().parents[1] / "protocols" / "neutral_point.yaml"
 
 
 def _prepare_folder(out: Path) -> None:
@@ -77,10 +77,10 @@ def run_demo(out: str | Path, *, subjects: int = 3, renderer: str = "auto", prot
     dict
         JSON-able: files written, sessions, degrees of adaptation, renderer statistics, timings.
     """
-    from experiments.demo.calibration import simulated_display_model
-    from experiments.demo.figure import adaptation_figure, degree_table
-    from experiments.demo.keypad import KeypadObserver
-    from experiments.demo.presenter import SurfaceDisplayPresenter
+    from surfacedisplay_demo.calibration import simulated_display_model
+    from surfacedisplay_demo.figure import adaptation_figure, degree_table
+    from surfacedisplay_demo.keypad import KeypadObserver
+    from surfacedisplay_demo.presenter import SurfaceDisplayPresenter
     from experiments.observers.neutral_point import NeutralPointObserver
     from experiments.protocol import Protocol
     from experiments.responses.simulated import task_observer

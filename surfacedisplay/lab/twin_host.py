@@ -1,11 +1,11 @@
 """The three twins in a process of their own, as real devices outside the live process.
 
-    python -m surfacedisplay.app.twin_host OUT_DIR [--scene SCENE] [--motion demo] [--tracker-hz 250]
+    python -m surfacedisplay.lab.twin_host OUT_DIR [--scene SCENE] [--motion demo] [--tracker-hz 250]
 
 Used by ``surfacedisplay bench latency``: the booth spectrometer and the
 accelerometer twins open pseudo-terminals, the opentrack twin sends to a
 free UDP port on 127.0.0.1, they start at the scene's state and move with
-the chosen motion (:mod:`surfacedisplay.app.simulation`). The host writes
+the chosen motion (:mod:`surfacedisplay.lab.simulation`). The host writes
 
 * ``OUT_DIR/hardware.yaml``: a hardware file naming those ports, for
   ``surfacedisplay live --hardware`` (the real drivers read the twins);
@@ -68,15 +68,16 @@ def write_hardware(out: Path, spectrometer_port: str, accelerometer_port: str, t
 
 def main(argv: list[str] | None = None) -> int:
     """Run the twins until standard input closes (see the module docstring)."""
-    from surfacedisplay.app.simulation import Choreography, place_twins
+    from surfacedisplay.lab.simulation import Choreography, place_twins
     from surfacedisplay.devices.accelerometer import AccelerometerTwin
-    from surfacedisplay.devices.hardware import DeviceSet
+    from surfacedisplay.lab.hardware import DeviceSet
     from surfacedisplay.devices.head_tracker import OpenTrackTwin
-    from surfacedisplay.devices.spectrometer import BoothSpectrometerTwin, SimulatedBoothLight
+    from surfacedisplay.devices.spectrometer import BoothSpectrometerTwin
+    from surfacedisplay.lab.booth_light import SimulatedBoothLight
     from surfacedisplay.lighting.classify import booth_sensor_spectra, save_reference_spectra
     from surfacedisplay.render.scene import Scene
 
-    parser = argparse.ArgumentParser(prog="python -m surfacedisplay.app.twin_host", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m surfacedisplay.lab.twin_host", description=__doc__.split("\n\n")[0])
     parser.add_argument("out", help="folder for hardware.yaml, references.csv, ready and sends.json")
     parser.add_argument("--scene", default="gloss_sweep", help="scene whose state the twins start at")
     parser.add_argument("--motion", choices=("static", "demo"), default="demo")

@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from surfacedisplay.lab.booth_light import SimulatedBoothLight
 from surfacedisplay.errors import InputError
 
 #: Device sections and the drivers each accepts.
@@ -450,7 +451,7 @@ def _spectrometer(spec: DeviceSpec, devices: DeviceSet, simulate: bool, basis: A
     period_s = options.get("period_s")
     devices.references = options.get("references")
     if simulate:
-        devices.booth_light = spm.SimulatedBoothLight()
+        devices.booth_light = SimulatedBoothLight()
         devices.references = dict(devices.booth_light.sources)
         if spec.driver == "ocean_optics":
             twin = spm.SeabreezeTwin(devices.booth_light)
