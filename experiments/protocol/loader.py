@@ -7,11 +7,11 @@ from pathlib import Path
 from typing import Any
 
 from experiments.protocol import model
-from experiments.protocol.errors import ProtocolError
-from experiments.protocol.nodes import Shared, Where, compose
-from experiments.protocol.paths import project_root
+from surfacedisplay.config.errors import ConfigError
+from surfacedisplay.config.nodes import Shared, Where, compose
+from surfacedisplay.config.paths import project_root
 from experiments.protocol.schema import PROTOCOL
-from experiments.protocol.spec import from_json_schema
+from surfacedisplay.config.spec import from_json_schema
 from surfacedisplay.errors import InputError
 
 
@@ -20,7 +20,7 @@ def load_file(path: str | Path) -> model.Protocol:
 
     Raises
     ------
-    ProtocolError
+    ConfigError
         When the file cannot be read or does not validate.
     """
     shown = str(path)
@@ -28,15 +28,15 @@ def load_file(path: str | Path) -> model.Protocol:
     try:
         raw = file.read_bytes()
     except FileNotFoundError:
-        raise ProtocolError(shown, 0, 0, "", "file not found") from None
+        raise ConfigError(shown, 0, 0, "", "file not found") from None
     except IsADirectoryError:
-        raise ProtocolError(shown, 0, 0, "", "is a folder, not a protocol file") from None
+        raise ConfigError(shown, 0, 0, "", "is a folder, not a protocol file") from None
     except OSError as error:
-        raise ProtocolError(shown, 0, 0, "", f"cannot read: {error.strerror or error}") from None
+        raise ConfigError(shown, 0, 0, "", f"cannot read: {error.strerror or error}") from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as error:
-        raise ProtocolError(shown, 0, 0, "", f"not UTF-8 text (byte {error.start})") from None
+        raise ConfigError(shown, 0, 0, "", f"not UTF-8 text (byte {error.start})") from None
     return load_text(text, shown, file.resolve().parent, root=project_root(file))
 
 
@@ -57,7 +57,7 @@ def load_text(text: str, file: str = "<protocol>", base_dir: str | Path | None =
 
     Raises
     ------
-    ProtocolError
+    ConfigError
         One line, ``file:line:col: field: message``.
     """
     base = Path(base_dir or ".").resolve()
@@ -65,7 +65,7 @@ def load_text(text: str, file: str = "<protocol>", base_dir: str | Path | None =
     node = compose(text, file)
     top = Where(file, (), node, shared)
     if node is None:
-        raise ProtocolError(file, 1, 1, "", "the protocol is empty")
+        raise ConfigError(file, 1, 1, "", "the protocol is empty")
     shared.positions[()] = node
     data = PROTOCOL.check(top)
     return build(data, text, file, top)

@@ -7,10 +7,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from experiments.protocol.nodes import Where
+from surfacedisplay.config.nodes import Where
 from experiments.protocol.schema import MAX_TRIALS
 from experiments.protocol.vocabulary import BOOTH_SOURCES, DEVICE_KEYS, ENGINE_ACTIONS
-from experiments.suggest import did_you_mean
+from surfacedisplay.config.suggest import did_you_mean
 
 
 @dataclass(frozen=True)
@@ -134,7 +134,7 @@ class Protocol:
 
         Raises
         ------
-        experiments.protocol.errors.ProtocolError
+        surfacedisplay.config.errors.ConfigError
             One line, ``file:line:col: field: message`` (exit code 2).
         """
         from experiments.protocol.loader import load_file

@@ -1,4 +1,4 @@
-"""The structure of a protocol file (version 1), as one :class:`~experiments.protocol.spec.Obj`.
+"""The structure of a protocol file (version 1), as one :class:`~surfacedisplay.config.spec.Obj`.
 
 This pass checks shapes, types, ranges and unknown keys. Cross-references
 (levels named in conditions, the task's own parameters, the generator's
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from experiments.protocol.spec import (
+from surfacedisplay.config.spec import (
     AnyValue,
     Bool,
     ByKind,

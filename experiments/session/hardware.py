@@ -21,9 +21,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from experiments.protocol.errors import ProtocolError
-from experiments.protocol.nodes import Shared, Where, compose
-from experiments.protocol.spec import AnyOf, AnyValue, Field, Int, Obj, Str
+from surfacedisplay.config.errors import ConfigError
+from surfacedisplay.config.nodes import Shared, Where, compose
+from surfacedisplay.config.spec import AnyOf, AnyValue, Field, Int, Obj, Str
 
 
 _USB_ID = AnyOf([Int(0, 0xFFFF), Str(pattern=r"0[xX][0-9a-fA-F]{1,4}")])
@@ -66,17 +66,17 @@ def load_hardware(path: str | Path) -> Hardware:
 
     Raises
     ------
-    ProtocolError
+    ConfigError
         One line with the file position of the problem (exit code 2).
     """
     shown = str(path)
     try:
         text = Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as error:
-        raise ProtocolError(shown, 0, 0, "", f"cannot read hardware file: {error}") from None
+        raise ConfigError(shown, 0, 0, "", f"cannot read hardware file: {error}") from None
     node = compose(text, shown)
     if node is None:
-        raise ProtocolError(shown, 1, 1, "", "the hardware file is empty")
+        raise ConfigError(shown, 1, 1, "", "the hardware file is empty")
     top = Where(shown, (), node, Shared())
     data = HARDWARE.check(top)
     for key in ("vendor_id", "product_id"):

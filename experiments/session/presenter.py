@@ -19,7 +19,7 @@ from __future__ import annotations
 import time
 from typing import Any, Callable, Mapping, Protocol, runtime_checkable
 
-from experiments.suggest import did_you_mean
+from surfacedisplay.config.suggest import did_you_mean
 from surfacedisplay.errors import InputError
 
 

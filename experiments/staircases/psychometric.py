@@ -127,7 +127,7 @@ def get(name: str) -> PsychometricFunction:
         For an unknown name, with the closest known one.
     """
     if name not in _FUNCTIONS:
-        from experiments.suggest import did_you_mean
+        from surfacedisplay.config.suggest import did_you_mean
 
         raise InputError(f"unknown psychometric function {name!r}{did_you_mean(name, _FUNCTIONS)}")
     return _FUNCTIONS[name]

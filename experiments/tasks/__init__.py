@@ -11,7 +11,7 @@ import importlib
 import pkgutil
 from typing import Callable
 
-from experiments.suggest import did_you_mean
+from surfacedisplay.config.suggest import did_you_mean
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from surfacedisplay.errors import InputError
 

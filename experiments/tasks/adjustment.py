@@ -22,7 +22,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from experiments.protocol.spec import Field, ListOf, Num, Obj, Str
+from surfacedisplay.config.spec import Field, ListOf, Num, Obj, Str
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from experiments.tasks.forced_choice import ACTION

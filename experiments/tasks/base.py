@@ -27,7 +27,7 @@ from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
-from experiments.protocol.spec import Obj
+from surfacedisplay.config.spec import Obj
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,7 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from experiments.protocol.spec import Field, Int, ListOf, Num, Obj, Str
+from surfacedisplay.config.spec import Field, Int, ListOf, Num, Obj, Str
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from surfacedisplay.errors import InputError

@@ -17,7 +17,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from experiments.protocol.spec import Field, MapOf, Num, Obj
+from surfacedisplay.config.spec import Field, MapOf, Num, Obj
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from experiments.tasks.forced_choice import ACTION

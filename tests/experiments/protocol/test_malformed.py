@@ -14,7 +14,7 @@ import sys
 import pytest
 import yaml
 
-from experiments.protocol import Protocol, ProtocolError
+from experiments.protocol import Protocol, ConfigError
 
 BASE_TEXT_FIELDS = None
 
@@ -176,7 +176,7 @@ def test_there_are_at_least_200_cases():
 @pytest.mark.parametrize("case", CASES, ids=[f"{c[0]}-{'.'.join(map(str, c[1]))}-{i}" for i, c in enumerate(CASES)])
 def test_malformed_protocol_gives_one_clear_line(tools, project, case):
     path = materialise(tools, project, case)
-    with pytest.raises(ProtocolError) as info:
+    with pytest.raises(ConfigError) as info:
         Protocol.load(path)
     error = info.value
     message = str(error)
@@ -201,7 +201,7 @@ def test_malformed_protocol_gives_one_clear_line(tools, project, case):
 def test_python_tags_never_execute(tools, project, tmp_path):
     marker = tmp_path / "pwned"
     text = f"!!python/object/apply:os.system [\"touch {marker}\"]\n"
-    with pytest.raises(ProtocolError, match="tag"):
+    with pytest.raises(ConfigError, match="tag"):
         Protocol.load(tools.write(project, text=text))
     assert not marker.exists()
 
@@ -212,7 +212,7 @@ def test_level_typo_names_factor_and_suggests(tools, project):
     path = tools.write(project, data)
     text = path.read_text().splitlines()
     line = next(i for i, t in enumerate(text, 1) if "tungstn" in t)
-    with pytest.raises(ProtocolError) as info:
+    with pytest.raises(ConfigError) as info:
         Protocol.load(path)
     assert str(info.value).startswith(f"{path}:{line}:")
     assert "design.factors.surround: unknown level 'tungstn' (did you mean 'tungsten'?)" in str(info.value)
@@ -244,5 +244,5 @@ def test_full_console_script_exits_2(tools, project):
 
 
 def test_missing_file_is_one_line(tmp_path):
-    with pytest.raises(ProtocolError, match="file not found"):
+    with pytest.raises(ConfigError, match="file not found"):
         Protocol.load(tmp_path / "nope.yaml")

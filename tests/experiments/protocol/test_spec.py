@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from experiments.protocol import ProtocolError
-from experiments.protocol.nodes import Shared, Where, compose
-from experiments.protocol.spec import from_json_schema
+from experiments.protocol import ConfigError
+from surfacedisplay.config.nodes import Shared, Where, compose
+from surfacedisplay.config.spec import from_json_schema
 
 
 def check(spec, text):
@@ -47,7 +47,7 @@ def test_valid_document_round_trips():
     ],
 )
 def test_errors_carry_positions(text, expected):
-    with pytest.raises(ProtocolError) as info:
+    with pytest.raises(ConfigError) as info:
         check(from_json_schema(SCHEMA), text)
     assert str(info.value).startswith(expected), str(info.value)
 
@@ -55,7 +55,7 @@ def test_errors_carry_positions(text, expected):
 def test_open_objects_check_extra_values():
     spec = from_json_schema({"type": "object", "properties": {}, "additionalProperties": {"type": "number"}})
     assert check(spec, "a: 1\nb: 2\n") == {"a": 1.0, "b": 2.0}
-    with pytest.raises(ProtocolError, match="b: expected a number"):
+    with pytest.raises(ConfigError, match="b: expected a number"):
         check(spec, "a: 1\nb: x\n")
 
 
@@ -68,5 +68,5 @@ def test_path_format_resolves_inside_the_project(tmp_path):
     node = compose("image: maps/h.png\n", "t.yaml")
     assert spec.check(Where("t.yaml", (), node, shared)) == {"image": str(root / "maps" / "h.png")}
     node = compose("image: ../outside.png\n", "t.yaml")
-    with pytest.raises(ProtocolError, match="t.yaml:1:8: image: path '../outside.png' leaves the project folder"):
+    with pytest.raises(ConfigError, match="t.yaml:1:8: image: path '../outside.png' leaves the project folder"):
         spec.check(Where("t.yaml", (), node, Shared(base_dir=root, root=root)))

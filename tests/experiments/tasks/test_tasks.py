@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from experiments import tasks
-from experiments.protocol import ProtocolError
-from experiments.protocol.nodes import Shared, Where, compose
+from experiments.protocol import ConfigError
+from surfacedisplay.config.nodes import Shared, Where, compose
 from experiments.tasks.base import Continue, Done, TrialContext
 from surfacedisplay.errors import InputError
 
@@ -63,7 +63,7 @@ def test_rating_maps_actions_to_values_and_observer_tracks_the_factor():
     assert task.respond(state, "high").outcome.correct is None
     observer = {"mean": "gloss", "scale": 10, "sd": 0.0}
     assert task.simulate(state, context(condition={"gloss": 0.2}), observer, np.random.default_rng(0)) == "mid"
-    with pytest.raises(ProtocolError, match="needs at least 2"):
+    with pytest.raises(ConfigError, match="needs at least 2"):
         parameters(cls, "values: {only: 1}\n")
 
 
@@ -94,5 +94,5 @@ def test_adjustment_moves_clamps_and_selects():
     ],
 )
 def test_adjustment_parameter_errors(text, message):
-    with pytest.raises(ProtocolError, match=message):
+    with pytest.raises(ConfigError, match=message):
         parameters(tasks.get("adjustment"), text)

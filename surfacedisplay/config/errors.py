@@ -1,17 +1,17 @@
-"""The one-line error of a bad protocol: ``file:line:col: field.path: message``."""
+"""The one-line error of a bad file: ``file:line:col: field.path: message``."""
 
 from __future__ import annotations
 
 from surfacedisplay.errors import InputError
 
 
-class ProtocolError(InputError):
-    """A protocol that does not load or does not validate (exit code 2).
+class ConfigError(InputError):
+    """A file (protocol, scene, hardware, calibration, ...) that does not load or does not validate (exit code 2).
 
     Parameters
     ----------
     file
-        The protocol's path as the user gave it.
+        The file's path as the user gave it.
     line, column
         1-based position of the offending node (0 when unknown).
     field

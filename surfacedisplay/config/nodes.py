@@ -16,7 +16,7 @@ from typing import Any
 
 import yaml
 
-from experiments.protocol.errors import ProtocolError
+from surfacedisplay.config.errors import ConfigError
 
 MAX_BYTES = 2_000_000
 MAX_NODES = 200_000
@@ -82,15 +82,15 @@ class Where:
         node = self.shared.positions.get(probe, self.node if not probe else None)
         return Where(self.file, tuple(path), node, self.shared)
 
-    def error(self, message: str) -> ProtocolError:
-        """A :class:`ProtocolError` at this node."""
+    def error(self, message: str) -> ConfigError:
+        """A :class:`ConfigError` at this node."""
         line, column = (0, 0)
         if self.node is not None and self.node.start_mark is not None:
             line, column = self.node.start_mark.line + 1, self.node.start_mark.column + 1
-        return ProtocolError(self.file, line, column, self.field_path, message)
+        return ConfigError(self.file, line, column, self.field_path, message)
 
 
-class ProtocolLoader(yaml.SafeLoader):
+class ConfigLoader(yaml.SafeLoader):
     """PyYAML's safe loader with YAML 1.2 booleans: only ``true`` / ``false``.
 
     YAML 1.1 also reads ``yes``, ``no``, ``on`` and ``off`` as booleans, which
@@ -98,11 +98,11 @@ class ProtocolLoader(yaml.SafeLoader):
     """
 
 
-ProtocolLoader.yaml_implicit_resolvers = {
+ConfigLoader.yaml_implicit_resolvers = {
     first: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:bool"]
     for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
 }
-ProtocolLoader.add_implicit_resolver(
+ConfigLoader.add_implicit_resolver(
     "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
 
 _SCALAR_TAGS = {
@@ -119,24 +119,24 @@ def compose(text: str, file: str) -> yaml.Node | None:
 
     Raises
     ------
-    ProtocolError
+    ConfigError
         On a YAML syntax error (with its position), a document too large, or
         more than one document.
     """
     if len(text.encode("utf-8", "surrogatepass")) > MAX_BYTES:
-        raise ProtocolError(file, 0, 0, "", f"file is larger than {MAX_BYTES} bytes")
+        raise ConfigError(file, 0, 0, "", f"file is larger than {MAX_BYTES} bytes")
     try:
-        nodes = list(yaml.compose_all(text, Loader=ProtocolLoader))
+        nodes = list(yaml.compose_all(text, Loader=ConfigLoader))
     except yaml.MarkedYAMLError as error:
         mark = error.problem_mark or error.context_mark
         line, column = (mark.line + 1, mark.column + 1) if mark is not None else (0, 0)
         problem = error.problem or error.context or "invalid YAML"
-        raise ProtocolError(file, line, column, "", f"YAML syntax error: {problem}") from None
+        raise ConfigError(file, line, column, "", f"YAML syntax error: {problem}") from None
     except yaml.YAMLError as error:
-        raise ProtocolError(file, 0, 0, "", f"YAML error: {error}") from None
+        raise ConfigError(file, 0, 0, "", f"YAML error: {error}") from None
     if len(nodes) > 1:
         mark = nodes[1].start_mark
-        raise ProtocolError(file, mark.line + 1, mark.column + 1, "", "only one YAML document is allowed")
+        raise ConfigError(file, mark.line + 1, mark.column + 1, "", "only one YAML document is allowed")
     return nodes[0] if nodes else None
 
 
@@ -145,7 +145,7 @@ def scalar_value(where: Where) -> Any:
 
     Raises
     ------
-    ProtocolError
+    ConfigError
         For a tag outside the safe scalar set, or a value it cannot build.
     """
     node = where.node
@@ -166,7 +166,7 @@ def mapping_items(where: Where) -> list[tuple[str, Where]]:
 
     Raises
     ------
-    ProtocolError
+    ConfigError
         For merge keys, non-string or duplicate keys.
     """
     node = where.node

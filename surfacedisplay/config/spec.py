@@ -1,7 +1,7 @@
 """A small schema language: one definition both validates YAML nodes and prints JSON Schema.
 
-Each :class:`Spec` checks a node at a :class:`~experiments.protocol.nodes.Where`
-(raising a one-line :class:`~experiments.protocol.errors.ProtocolError` with
+Each :class:`Spec` checks a node at a :class:`~surfacedisplay.config.nodes.Where`
+(raising a one-line :class:`~surfacedisplay.config.errors.ConfigError` with
 its position) and returns plain Python data; :meth:`Spec.json_schema` gives
 the equivalent JSON Schema (draft 2020-12) for editors.
 """
@@ -16,9 +16,9 @@ from typing import Any, Callable, Mapping, Sequence
 
 import yaml
 
-from experiments.protocol.errors import ProtocolError
-from experiments.protocol.nodes import Where, kind_of, mapping_items, scalar_value
-from experiments.suggest import did_you_mean
+from surfacedisplay.config.errors import ConfigError
+from surfacedisplay.config.nodes import Where, kind_of, mapping_items, scalar_value
+from surfacedisplay.config.suggest import did_you_mean
 
 MISSING = object()
 MAX_ABS_NUMBER = 1e12
@@ -305,7 +305,7 @@ class Obj(Spec):
         for key, child in mapping_items(where):
             if key not in self.fields:
                 line, column = _key_position(where, key)
-                raise ProtocolError(
+                raise ConfigError(
                     child.file, line, column, child.field_path,
                     f"unknown key{did_you_mean(key, self.fields)}; allowed: {', '.join(self.fields)}",
                 )
@@ -412,7 +412,7 @@ class RelPath(Spec):
         self.as_string = as_string
 
     def check(self, where: Where) -> Path | str:
-        from experiments.protocol.paths import resolve_inside
+        from surfacedisplay.config.paths import resolve_inside
 
         text = Str(max_length=4096).check(where)
         try:
@@ -434,11 +434,11 @@ class AnyOf(Spec):
         self.description = description
 
     def check(self, where: Where) -> Any:
-        first_error: ProtocolError | None = None
+        first_error: ConfigError | None = None
         for option in self.options:
             try:
                 return option.check(where)
-            except ProtocolError as error:
+            except ConfigError as error:
                 first_error = first_error or error
         assert first_error is not None
         raise first_error
