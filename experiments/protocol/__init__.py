@@ -1,13 +1,19 @@
 """Declarative YAML protocols: safe loading, validation with file positions, JSON Schema.
 
-``Protocol.load(path)`` returns a validated :class:`Protocol` or raises a
-one-line :class:`ConfigError` (``file:line:col: field.path: message``,
-exit code 2). :func:`json_schema` describes the format for editors.
+``load_protocol(path)`` (or ``Protocol.load(path)``) returns a validated
+:class:`Protocol` or raises a one-line :class:`ConfigError`
+(``file:line:col: field.path: message``, exit code 2). :func:`json_schema`
+describes the format for editors.
+
+Modules, in import order: ``schema`` (the format), ``model`` (the typed
+parts and cross-checks), ``loader`` (file to fields), ``protocol``
+(:class:`Protocol`, :func:`load_protocol`, :func:`loads_protocol`).
 """
 
 from surfacedisplay.config.errors import ConfigError
-from experiments.protocol.model import Block, Design, Factor, Metadata, ProcedureSpec, Protocol, ResponseSpec
+from experiments.protocol.model import Block, Design, Factor, Metadata, ProcedureSpec, ResponseSpec
+from experiments.protocol.protocol import Protocol, load_protocol, loads_protocol
 from experiments.protocol.schema import json_schema
 
 __all__ = ["Block", "Design", "Factor", "Metadata", "ProcedureSpec", "Protocol", "ConfigError",
-           "ResponseSpec", "json_schema"]
+           "ResponseSpec", "json_schema", "load_protocol", "loads_protocol"]

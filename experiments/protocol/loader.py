@@ -1,4 +1,13 @@
-"""``Protocol.load``: YAML text to a validated :class:`~experiments.protocol.model.Protocol`."""
+"""Protocol files to the validated fields of a :class:`~experiments.protocol.protocol.Protocol`.
+
+The file is read by the one reader (:func:`surfacedisplay.config.reader.load_yaml`:
+regular files only, at most :data:`~surfacedisplay.config.limits.YAML_LIMITS`
+bytes, nodes and depth), checked against :data:`~experiments.protocol.schema.PROTOCOL`,
+then cross-checked here (task, generator, procedures, response keys) with
+the position of every field. :func:`read_fields` and :func:`parse_fields` give
+the keyword arguments of ``Protocol``; :mod:`experiments.protocol.protocol`
+builds it (this module does not import that one, so there is no cycle).
+"""
 
 from __future__ import annotations
 
@@ -6,43 +15,39 @@ import hashlib
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from experiments.protocol import model
-from surfacedisplay.config.errors import ConfigError
-from surfacedisplay.config.nodes import Shared, Where, compose
-from surfacedisplay.config.paths import project_root
+from surfacedisplay.config.limits import YAML_LIMITS
+from surfacedisplay.config.nodes import Where
+from surfacedisplay.config.reader import Document, load_yaml, parse_yaml
 from experiments.protocol.schema import PROTOCOL
 from surfacedisplay.config.spec import from_json_schema
 from surfacedisplay.errors import InputError
 
+#: The limits of a protocol file (bytes, nodes, depth).
+PROTOCOL_LIMITS = YAML_LIMITS
+_EMPTY = "the protocol is empty"
 
-def load_file(path: str | Path) -> model.Protocol:
-    """Read a protocol file and validate it (see :func:`load_text`).
+
+def read_fields(path: str | Path) -> dict[str, Any]:
+    """Read a protocol file and validate it: the keyword arguments of ``Protocol``.
+
+    Paths in the protocol are relative to it and may not leave its project
+    folder (:func:`surfacedisplay.config.paths.project_root`).
 
     Raises
     ------
     ConfigError
-        When the file cannot be read or does not validate.
+        When the file cannot be read or does not validate (one line).
     """
-    shown = str(path)
-    file = Path(path)
-    try:
-        raw = file.read_bytes()
-    except FileNotFoundError:
-        raise ConfigError(shown, 0, 0, "", "file not found") from None
-    except IsADirectoryError:
-        raise ConfigError(shown, 0, 0, "", "is a folder, not a protocol file") from None
-    except OSError as error:
-        raise ConfigError(shown, 0, 0, "", f"cannot read: {error.strerror or error}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as error:
-        raise ConfigError(shown, 0, 0, "", f"not UTF-8 text (byte {error.start})") from None
-    return load_text(text, shown, file.resolve().parent, root=project_root(file))
+    document = load_yaml(path, PROTOCOL, limits=PROTOCOL_LIMITS, empty=_EMPTY, paths_inside_project=True)
+    return _fields(document)
 
 
-def load_text(text: str, file: str = "<protocol>", base_dir: str | Path | None = None,
-              root: str | Path | None = None) -> model.Protocol:
-    """Validate protocol text.
+def parse_fields(text: str, file: str = "<protocol>", base_dir: str | Path | None = None,
+                 root: str | Path | None = None) -> dict[str, Any]:
+    """Validate protocol text: the keyword arguments of ``Protocol``.
 
     Parameters
     ----------
@@ -60,15 +65,14 @@ def load_text(text: str, file: str = "<protocol>", base_dir: str | Path | None =
     ConfigError
         One line, ``file:line:col: field: message``.
     """
-    base = Path(base_dir or ".").resolve()
-    shared = Shared(base_dir=base, root=Path(root).resolve() if root else base)
-    node = compose(text, file)
-    top = Where(file, (), node, shared)
-    if node is None:
-        raise ConfigError(file, 1, 1, "", "the protocol is empty")
-    shared.positions[()] = node
-    data = PROTOCOL.check(top)
-    return build(data, text, file, top)
+    document = parse_yaml(text, file, PROTOCOL, limits=PROTOCOL_LIMITS, empty=_EMPTY,
+                          base_dir=Path(base_dir or "."), root=root)
+    return _fields(document)
+
+
+def _fields(document: Document) -> dict[str, Any]:
+    assert document.top is not None
+    return build(document.data, document.text, document.file, document.top)
 
 
 def _recheck(top: Where, path: tuple, spec) -> Any:
@@ -78,8 +82,8 @@ def _recheck(top: Where, path: tuple, spec) -> Any:
     return spec.check(spot)
 
 
-def build(data: dict[str, Any], text: str, file: str, top: Where) -> model.Protocol:
-    """Cross-check the structurally valid data and build the typed protocol."""
+def build(data: dict[str, Any], text: str, file: str, top: Where) -> dict[str, Any]:
+    """Cross-check the structurally valid data: the typed fields of the protocol."""
     from experiments import tasks
     from stimuli import registry
 
@@ -134,7 +138,7 @@ def build(data: dict[str, Any], text: str, file: str, top: Where) -> model.Proto
     )
     design = model.Design(design.factors, design.conditions, blocks, design.order, design.seed,
                           design.counterbalance, design.interleave)
-    return model.Protocol(
+    return dict(
         path=Path(file),
         text=text,
         sha256=hashlib.sha256(text.encode("utf-8")).hexdigest(),
@@ -181,7 +185,5 @@ def _check_parameters_accepted(accepted, generator, design, procedures, task, da
                 f"the task sets stimulus parameter {name!r}, which generator {generator!r} does not take")
 
 
-def _empty_mapping():
-    import yaml
-
+def _empty_mapping() -> yaml.MappingNode:
     return yaml.MappingNode("tag:yaml.org,2002:map", [])

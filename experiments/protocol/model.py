@@ -1,10 +1,14 @@
-"""Typed protocol objects, and the cross-reference checks that need the whole document."""
+"""The typed parts of a protocol (metadata, design, procedures, response), and the cross-reference checks that need the whole document.
+
+The :class:`~experiments.protocol.protocol.Protocol` itself, which holds these
+parts, lives in :mod:`experiments.protocol.protocol` (above the loader that
+builds it).
+"""
 
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, field
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any, Mapping
 
 from surfacedisplay.config.nodes import Where
@@ -100,64 +104,6 @@ class ResponseSpec:
     def keys_for(self, action: str) -> tuple[str, ...]:
         """Every key mapped to ``action``."""
         return tuple(k for k, a in self.keys.items() if a == action)
-
-
-@dataclass(frozen=True)
-class Protocol:
-    """A validated protocol.
-
-    Use :meth:`Protocol.load` (a file) or :meth:`Protocol.loads` (text).
-    """
-
-    path: Path
-    text: str
-    sha256: str
-    metadata: Metadata
-    design: Design
-    task_name: str
-    task_parameters: Mapping[str, Any]
-    generator: str
-    stimulus_parameters: Mapping[str, Any]
-    stimulus_files: Mapping[str, Path]
-    response: ResponseSpec
-    procedures: tuple[ProcedureSpec, ...]
-    instructions: Mapping[str, str]
-    breaks: Mapping[str, Any]
-    booth_source: str
-    calibration: Path | None
-    simulation: Mapping[str, Any]
-    project_root: Path = field(default=Path("."))
-
-    @classmethod
-    def load(cls, path: str | Path) -> "Protocol":
-        """Read and validate a protocol file.
-
-        Raises
-        ------
-        surfacedisplay.config.errors.ConfigError
-            One line, ``file:line:col: field: message`` (exit code 2).
-        """
-        from experiments.protocol.loader import load_file
-
-        return load_file(path)
-
-    @classmethod
-    def loads(cls, text: str, file: str = "<protocol>", base_dir: str | Path | None = None) -> "Protocol":
-        """Validate protocol text (paths resolve against ``base_dir``)."""
-        from experiments.protocol.loader import load_text
-
-        return load_text(text, file, base_dir)
-
-    def task(self):
-        """A new :class:`~experiments.tasks.base.Task` for this protocol."""
-        from experiments import tasks
-
-        return tasks.get(self.task_name)(self.task_parameters)
-
-    @property
-    def uses_procedures(self) -> bool:
-        """Whether trials are driven by adaptive procedures (else constant stimuli)."""
-        return bool(self.procedures)
 
 
 # -- building the typed objects, with cross-checks --------------------------------

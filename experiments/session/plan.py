@@ -27,7 +27,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from experiments.protocol.model import Protocol
+from experiments.protocol.protocol import Protocol
 from experiments.session.procedures import instantiate
 from experiments.staircases import Interleaved
 from surfacedisplay.errors import InputError

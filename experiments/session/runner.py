@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from experiments.protocol.model import Protocol
+from experiments.protocol.protocol import Protocol
 from experiments.responses.base import Query, ResponseSource
 from experiments.session.plan import Engine, block_order
 from experiments.session.presenter import Presenter

@@ -18,6 +18,7 @@ import yaml
 
 from surfacedisplay.config.errors import ConfigError
 from surfacedisplay.config.nodes import Where, kind_of, mapping_items, scalar_value
+from surfacedisplay.config.paths import resolve_inside
 from surfacedisplay.config.suggest import did_you_mean
 
 MISSING = object()
@@ -412,8 +413,6 @@ class RelPath(Spec):
         self.as_string = as_string
 
     def check(self, where: Where) -> Path | str:
-        from surfacedisplay.config.paths import resolve_inside
-
         text = Str(max_length=4096).check(where)
         try:
             path = resolve_inside(text, where.shared.base_dir, where.shared.root, must_exist=self.must_exist)

@@ -1,0 +1,117 @@
+"""The validated protocol, and the functions that load one: :func:`load_protocol`, :func:`loads_protocol`.
+
+``Protocol.load(path)`` and ``Protocol.loads(text)`` are the same functions as
+class methods. The loader (:mod:`experiments.protocol.loader`) reads and
+validates the file and gives this module the protocol's fields, so the two
+modules import one way only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from experiments.protocol import loader
+from experiments.protocol.model import Design, Metadata, ProcedureSpec, ResponseSpec
+
+
+@dataclass(frozen=True)
+class Protocol:
+    """A validated protocol.
+
+    Use :func:`load_protocol` / :meth:`Protocol.load` (a file) or
+    :func:`loads_protocol` / :meth:`Protocol.loads` (text).
+    """
+
+    path: Path
+    text: str
+    sha256: str
+    metadata: Metadata
+    design: Design
+    task_name: str
+    task_parameters: Mapping[str, Any]
+    generator: str
+    stimulus_parameters: Mapping[str, Any]
+    stimulus_files: Mapping[str, Path]
+    response: ResponseSpec
+    procedures: tuple[ProcedureSpec, ...]
+    instructions: Mapping[str, str]
+    breaks: Mapping[str, Any]
+    booth_source: str
+    calibration: Path | None
+    simulation: Mapping[str, Any]
+    project_root: Path = field(default=Path("."))
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Protocol":
+        """Read and validate a protocol file (see :func:`load_protocol`).
+
+        Raises
+        ------
+        surfacedisplay.config.errors.ConfigError
+            One line, ``file:line:col: field: message`` (exit code 2).
+        """
+        return cls(**loader.read_fields(path))
+
+    @classmethod
+    def loads(cls, text: str, file: str = "<protocol>", base_dir: str | Path | None = None) -> "Protocol":
+        """Validate protocol text, paths resolving against ``base_dir`` (see :func:`loads_protocol`)."""
+        return cls(**loader.parse_fields(text, file, base_dir))
+
+    def task(self):
+        """A new :class:`~experiments.tasks.base.Task` for this protocol."""
+        from experiments import tasks
+
+        return tasks.get(self.task_name)(self.task_parameters)
+
+    @property
+    def uses_procedures(self) -> bool:
+        """Whether trials are driven by adaptive procedures (else constant stimuli)."""
+        return bool(self.procedures)
+
+
+def load_protocol(path: str | Path) -> Protocol:
+    """Read and validate a protocol file.
+
+    Parameters
+    ----------
+    path
+        The YAML file. Paths in it are relative to it and may not leave its
+        project folder (:func:`surfacedisplay.config.paths.project_root`).
+
+    Returns
+    -------
+    Protocol
+
+    Raises
+    ------
+    surfacedisplay.config.errors.ConfigError
+        One line, ``file:line:col: field: message`` (exit code 2).
+    """
+    return Protocol.load(path)
+
+
+def loads_protocol(text: str, file: str = "<protocol>", base_dir: str | Path | None = None) -> Protocol:
+    """Validate protocol text.
+
+    Parameters
+    ----------
+    text
+        The YAML.
+    file
+        Name shown in errors.
+    base_dir
+        Folder that relative paths resolve against and may not leave (default:
+        the working folder).
+
+    Returns
+    -------
+    Protocol
+
+    Raises
+    ------
+    surfacedisplay.config.errors.ConfigError
+        One line, ``file:line:col: field: message`` (exit code 2).
+    """
+    return Protocol.loads(text, file, base_dir)
