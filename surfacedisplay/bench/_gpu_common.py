@@ -63,12 +63,13 @@ def shipped_scene(
     """
     import yaml
 
-    from surfacedisplay.render.scene_yaml import load_scene, resolve_scene_path
+    from surfacedisplay.render.scene import load_scene
+    from surfacedisplay.render.scene_yaml import read_scene_document, resolve_scene_path
 
     path = resolve_scene_path(name)
     if pixels is None and channels is None and not render:
         return load_scene(path, source=source)
-    data = yaml.safe_load(path.read_text())
+    data = read_scene_document(path).data
     if pixels is not None:
         data["surface"]["pixels"] = [int(pixels[0]), int(pixels[1])]
     section = dict(data.get("render") or {})

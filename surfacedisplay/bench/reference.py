@@ -133,7 +133,7 @@ def time_horizon(width: int, height: int, sectors: int = 18) -> dict:
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark and print the table (or JSON)."""
     from surfacedisplay.errors import InputError
-    from surfacedisplay.render.scene_yaml import load_scene
+    from surfacedisplay.render.scene import load_scene
 
     records = []
     for name in args.scenes:

@@ -244,6 +244,75 @@ class ListOf(Spec):
         return self._with_description(schema)
 
 
+class Vector(Spec):
+    """A list of exactly ``length`` finite numbers (a position, a size, a shape), checked as a whole.
+
+    Errors name the list, not an item: ``expected a list of 3 finite numbers,
+    got [0.0, 0.3]``.
+
+    Parameters
+    ----------
+    length
+        How many numbers.
+    integer
+        Whole numbers only (``2.0`` is read as ``2``).
+    minimum
+        Smallest value of each number.
+    description
+        What it is, with its unit.
+    """
+
+    def __init__(self, length: int, *, integer: bool = False, minimum: float | None = None,
+                 description: str = "") -> None:
+        self.length = length
+        self.integer = integer
+        self.minimum = minimum
+        self.description = description
+
+    @property
+    def noun(self) -> str:
+        """What the items are, in words (``positive integers``, ``finite numbers``)."""
+        if self.integer:
+            return "positive integers" if self.minimum == 1 else (
+                "integers" if self.minimum is None else f"integers >= {self.minimum:g}")
+        return "finite numbers" if self.minimum is None else f"finite numbers >= {self.minimum:g}"
+
+    def check(self, where: Where) -> list[float | int]:
+        kind = kind_of(where.node)
+        expected = f"expected a list of {self.length} {self.noun}"
+        if kind != "list":
+            raise where.error(f"{expected}, got {_describe(kind)}")
+        nodes = where.node.value
+        values: list[Any] = []
+        good = len(nodes) == self.length
+        for index, node in enumerate(nodes[: self.length + 1]):
+            child = where.child(index, node)
+            value = scalar_value(child) if kind_of(node) == "scalar" else f"<{kind_of(node)}>"
+            values.append(value)
+            good = good and _is_number_within(value, self.integer, self.minimum)
+        if not good:
+            shown = values if len(nodes) <= self.length else values[: self.length] + ["..."]
+            raise where.error(f"{expected}, got {shown!r}")
+        return [int(v) if self.integer else float(v) for v in values]
+
+    def json_schema(self) -> dict[str, Any]:
+        item: dict[str, Any] = {"type": "integer" if self.integer else "number"}
+        if self.minimum is not None:
+            item["minimum"] = self.minimum
+        return self._with_description({"type": "array", "items": item, "minItems": self.length,
+                                       "maxItems": self.length})
+
+
+def _is_number_within(value: Any, integer: bool, minimum: float | None) -> bool:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    if isinstance(value, float) and not math.isfinite(value):
+        return False
+    if integer and isinstance(value, float) and not value.is_integer():
+        return False
+    return minimum is None or value >= minimum
+
+
 class MapOf(Spec):
     """A mapping with free keys (matching ``key_pattern``) and values of one spec."""
 

@@ -3,7 +3,9 @@
 Modules
 -------
 ``scene``
-    :class:`Scene` and :class:`RenderSettings` (``Scene.from_yaml``).
+    :class:`Scene` and ``load_scene(path)`` (also ``Scene.from_yaml``).
+``settings``
+    :class:`RenderSettings`, the renderers' accuracy/cost settings.
 ``effects``
     :class:`Effect` and the rules deciding a scene's effect set.
 ``reference``
@@ -11,7 +13,8 @@ Modules
 ``brute``
     ``render(scene)`` with every light texel, exact visibility and full spectra.
 ``surfaces``, ``scene_yaml``
-    Test surfaces and the YAML scene format; shipped scenes live in ``scenes/``.
+    Test surfaces and the YAML scene format (its schema, and ``read_scene``
+    giving a scene's parts); shipped scenes live in ``scenes/``.
 
 Nothing heavy is imported here; import the modules you need.
 """

@@ -37,12 +37,13 @@ Rules
 from __future__ import annotations
 
 import enum
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
-if TYPE_CHECKING:  # pragma: no cover
-    from surfacedisplay.render.scene import Scene
+from surfacedisplay.lighting import LightSource
+from surfacedisplay.materials import MaterialMaps
+from surfacedisplay.render.settings import RenderSettings
 
 
 class Effect(str, enum.Enum):
@@ -59,13 +60,30 @@ class Effect(str, enum.Enum):
     TRACKED_VIEW = "TRACKED_VIEW"
 
 
-def scene_effects(scene: "Scene") -> frozenset[Effect]:
+class EffectScene(Protocol):
+    """What the rules read of a scene (a :class:`surfacedisplay.render.scene.Scene` has it)."""
+
+    @property
+    def source(self) -> LightSource:
+        """The active source."""
+
+    @property
+    def surface(self) -> MaterialMaps:
+        """The material maps."""
+
+    @property
+    def settings(self) -> RenderSettings:
+        """The render settings."""
+
+
+def scene_effects(scene: EffectScene) -> frozenset[Effect]:
     """The set of effects ``scene`` calls for (see the module rules).
 
     Parameters
     ----------
     scene
-        A :class:`surfacedisplay.render.scene.Scene`.
+        A :class:`surfacedisplay.render.scene.Scene` (or anything with its
+        ``source``, ``surface`` and ``settings``).
 
     Returns
     -------

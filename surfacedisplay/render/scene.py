@@ -10,6 +10,10 @@ from the screen centre, its rows running down the screen and its columns to
 the right; texel (r, c) is at screen point (s, t) of
 :meth:`MaterialMaps.texel_centres_m` plus the offset, raised by its height
 along the screen normal. The rendered image has one value per texel.
+
+A scene file (:mod:`surfacedisplay.render.scene_yaml`) becomes a scene with
+:func:`load_scene` or :meth:`Scene.from_yaml`; :class:`RenderSettings` lives in
+:mod:`surfacedisplay.render.settings` and is re-exported here.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -25,66 +29,12 @@ from surfacedisplay.errors import InputError
 from surfacedisplay.geometry import DisplayPose, view_directions
 from surfacedisplay.lighting import LightBooth, LightSource, MedianCutLights, MipPyramid, median_cut
 from surfacedisplay.materials import HorizonMap, MaterialMaps, horizon_map
+from surfacedisplay.render.effects import Effect, scene_effects
+from surfacedisplay.render.scene_yaml import read_scene
+from surfacedisplay.render.settings import SPECULAR_MODES, RenderSettings
+from surfacedisplay.spectral import ChannelBasis
 
-if TYPE_CHECKING:  # pragma: no cover
-    from surfacedisplay.render.effects import Effect
-    from surfacedisplay.spectral import ChannelBasis
-
-SPECULAR_MODES = ("hybrid", "median_cut", "fis")
-
-
-@dataclass(frozen=True)
-class RenderSettings:
-    """Accuracy/cost settings of the renderers.
-
-    Parameters
-    ----------
-    median_cut_lights
-        n of the median cut (32 in the paper).
-    fis_samples
-        Importance samples per pixel for narrow lobes.
-    lod_bias
-        Mip-level bias of filtered importance sampling.
-    horizon_sectors
-        K azimuth sectors of the horizon maps (18 in the paper).
-    shadows
-        Use horizon-map shadows when the surface has relief.
-    specular
-        ``hybrid`` (per-pixel choice), ``median_cut`` or ``fis`` only.
-    fis_alpha_min
-        At or below this α the hybrid uses FIS alone.
-    fis_alpha_max
-        At or above this α the hybrid uses median cut alone.
-    chunk_pixels
-        Pixels processed at once by the reference renderer (memory bound).
-    """
-
-    median_cut_lights: int = 32
-    fis_samples: int = 32
-    lod_bias: float = 0.0
-    horizon_sectors: int = 18
-    shadows: bool = True
-    specular: str = "hybrid"
-    fis_alpha_min: float = 0.002
-    fis_alpha_max: float = 0.5
-    chunk_pixels: int = 8192
-
-    def __post_init__(self) -> None:
-        for name in ("median_cut_lights", "fis_samples", "horizon_sectors", "chunk_pixels"):
-            value = getattr(self, name)
-            if int(value) != value or value < 1:
-                raise InputError(f"render setting {name} must be a positive integer, got {value!r}")
-            object.__setattr__(self, name, int(value))
-        if self.specular not in SPECULAR_MODES:
-            raise InputError(f"render setting specular must be one of {', '.join(SPECULAR_MODES)}, got {self.specular!r}")
-        for name in ("lod_bias", "fis_alpha_min", "fis_alpha_max"):
-            value = float(getattr(self, name))
-            if not np.isfinite(value):
-                raise InputError(f"render setting {name} must be finite")
-            object.__setattr__(self, name, value)
-        if self.fis_alpha_min > self.fis_alpha_max:
-            raise InputError("render setting fis_alpha_min must not exceed fis_alpha_max")
-
+__all__ = ["SPECULAR_MODES", "RenderSettings", "Scene", "load_scene"]
 
 @dataclass(frozen=True)
 class Scene:
@@ -117,7 +67,7 @@ class Scene:
     pose: DisplayPose
     observer_m: np.ndarray
     surface: MaterialMaps
-    basis: "ChannelBasis"
+    basis: ChannelBasis
     settings: RenderSettings = field(default_factory=RenderSettings)
     surface_offset_m: tuple[float, float] = (0.0, 0.0)
     name: str = "scene"
@@ -152,10 +102,13 @@ class Scene:
         Returns
         -------
         Scene
-        """
-        from surfacedisplay.render.scene_yaml import load_scene
 
-        return load_scene(path)
+        Raises
+        ------
+        surfacedisplay.config.errors.ConfigError
+            One line naming the file, line, column and field.
+        """
+        return cls(**read_scene(path)._asdict())
 
     def with_(self, **changes: Any) -> "Scene":
         """A copy with fields replaced (caches are not carried over)."""
@@ -167,10 +120,8 @@ class Scene:
         """The active source."""
         return self.booth.source(self.source_name)
 
-    def effects(self) -> frozenset["Effect"]:
+    def effects(self) -> frozenset[Effect]:
         """The effects this scene calls for (see :mod:`surfacedisplay.render.effects`)."""
-        from surfacedisplay.render.effects import scene_effects
-
         return scene_effects(self)
 
     @property
@@ -230,3 +181,25 @@ class Scene:
     def directions_in_screen_frame(self, directions: np.ndarray) -> np.ndarray:
         """World directions in the screen frame: (..., 3) -> (..., 3) (x right, y up, z normal)."""
         return np.asarray(directions, dtype=float) @ self.pose.rotation
+
+
+def load_scene(path: str | Path, source: str | None = None) -> Scene:
+    """Build a :class:`Scene` from a YAML file (see :mod:`surfacedisplay.render.scene_yaml`).
+
+    Parameters
+    ----------
+    path
+        Scene file or shipped scene name.
+    source
+        Override of the active source.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    surfacedisplay.config.errors.ConfigError
+        One line naming the file, line, column and field.
+    """
+    return Scene(**read_scene(path, source)._asdict())

@@ -1,4 +1,4 @@
-"""The YAML scene format.
+"""The YAML scene format: its schema (:data:`SCENE`) and :func:`read_scene`, which builds a scene's parts.
 
 Example (every key but ``surface`` is optional; lengths in metres unless the
 key says ``_mm``, angles in degrees at this edge)::
@@ -28,108 +28,177 @@ key says ``_mm``, angles in degrees at this edge)::
       horizon_sectors: 18
       specular: hybrid
 
-Relative paths resolve against the YAML file. Errors name the file, the line
-and the field: ``scene.yaml:12: display.pitch_deg: expected a number``.
+Relative paths resolve against the YAML file. The file is read by the one
+reader (:func:`surfacedisplay.config.reader.load_yaml`, :data:`SCENE_LIMITS`)
+and checked against :data:`SCENE`, one :class:`~surfacedisplay.config.spec.Obj`
+per section (each field's description gives its unit); errors are one line,
+``scene.yaml:12:14: display.pitch_deg: expected a number, got str 'steep'``,
+with a did-you-mean for unknown keys.
+
+:func:`read_scene` returns the :class:`SceneParts` (the keyword arguments of
+:class:`~surfacedisplay.render.scene.Scene`); ``Scene.from_yaml(path)`` and
+:func:`surfacedisplay.render.scene.load_scene` build the scene from them.
+This module does not import :mod:`surfacedisplay.render.scene`, which
+imports it.
 """
 
 from __future__ import annotations
 
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
+from surfacedisplay.config.errors import ConfigError
+from surfacedisplay.config.limits import YAML_LIMITS
+from surfacedisplay.config.reader import Document, load_yaml
+from surfacedisplay.config.spec import Bool, ByKind, Choice, Field, Int, Level, ListOf, MapOf, Num, Obj, Str, Tagged, Vector
+from surfacedisplay.config.suggest import did_you_mean
 from surfacedisplay.errors import InputError
+from surfacedisplay.geometry import DisplayPose
+from surfacedisplay.lighting import LightBooth
+from surfacedisplay.lighting.booth import DEFAULT_IMAGE_SHAPE
+from surfacedisplay.materials import MaterialMaps
+from surfacedisplay.render import surfaces
+from surfacedisplay.render.settings import SPECULAR_MODES, RenderSettings
+from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
 
-_TOP_KEYS = {"name", "source", "booth", "display", "observer_m", "surface", "render"}
-_SURFACE_KINDS = ("colorchecker", "gloss_samples", "impasto", "uniform")
+#: The limits of a scene file (bytes, nodes, depth).
+SCENE_LIMITS = YAML_LIMITS
 
-
-class _Where:
-    """File and line bookkeeping for error messages."""
-
-    def __init__(self, path: Path, lines: dict[str, int]):
-        self.path = path
-        self.lines = lines
-
-    def error(self, field: str, message: str) -> InputError:
-        line = self.lines.get(field)
-        if line is None and "." in field:
-            line = self.lines.get(field.rsplit(".", 1)[0])
-        where = f"{self.path}:{line}" if line is not None else f"{self.path}"
-        return InputError(f"{where}: {field}: {message}")
-
-
-def _load_with_lines(path: Path) -> tuple[Any, dict[str, int]]:
-    import yaml
-
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise InputError(f"{path}: cannot read scene ({error.strerror})") from None
-    try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        line = f":{mark.line + 1}" if mark is not None else ""
-        problem = getattr(error, "problem", None) or str(error)
-        raise InputError(f"{path}{line}: invalid YAML ({problem})") from None
-    lines: dict[str, int] = {}
-
-    def walk(n, prefix: str) -> None:
-        if isinstance(n, yaml.MappingNode):
-            for key, value in n.value:
-                name = f"{prefix}.{key.value}" if prefix else str(key.value)
-                lines[name] = key.start_mark.line + 1
-                walk(value, name)
-
-    if node is not None:
-        walk(node, "")
-    return data, lines
+#: Defaults of the optional fields (the units are in the field names).
+DEFAULT_SOURCE = "D65"
+DEFAULT_PITCH_DEG = 45.0
+DEFAULT_ROLL_DEG = 0.0
+DEFAULT_PIVOT_M = (0.0, 0.05, 0.05)
+DEFAULT_SCREEN_OFFSET_M = (0.0, 0.12, 0.0)
+DEFAULT_OBSERVER_M = (0.0, 0.2, 0.65)
+DEFAULT_PIXELS = (60, 40)
+DEFAULT_SIZE_MM = (60.0, 40.0)
+DEFAULT_OFFSET_MM = (0.0, 0.0)
 
 
-def _section(data: dict, key: str, where: _Where) -> dict:
-    value = data.get(key, {})
-    if value is None:
-        return {}
-    if not isinstance(value, dict):
-        raise where.error(key, "expected a mapping")
-    return value
+def _section(spec: Obj) -> ByKind:
+    """A section that may also be left empty (``render:`` with nothing after it)."""
+    return ByKind(spec.description, mapping=spec, null=Choice([None]))
 
 
-def _number(section: dict, key: str, field: str, where: _Where, default: float | None = None) -> float:
-    if key not in section:
-        if default is None:
-            raise where.error(field, "is required")
-        return float(default)
-    value = section[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-        raise where.error(field, f"expected a finite number, got {value!r}")
-    return float(value)
+RENDER = Obj(
+    {
+        "channels": Field(Int(description=f"reflectance channels of the default basis (default {DEFAULT_CHANNELS})")),
+        "median_cut_lights": Field(Int(1, description="n of the median cut (lights)")),
+        "fis_samples": Field(Int(1, description="importance samples per pixel for narrow lobes")),
+        "lod_bias": Field(Num(description="mip-level bias of filtered importance sampling (levels)")),
+        "horizon_sectors": Field(Int(1, description="azimuth sectors of the horizon maps")),
+        "shadows": Field(Bool("horizon-map shadows when the surface has relief")),
+        "specular": Field(Str(enum=SPECULAR_MODES, description="specular estimator")),
+        "fis_alpha_min": Field(Num(description="Ward alpha at or below which the hybrid uses FIS alone (1)")),
+        "fis_alpha_max": Field(Num(description="Ward alpha at or above which the hybrid uses median cut alone (1)")),
+        "chunk_pixels": Field(Int(1, description="pixels the reference renderer processes at once")),
+    },
+    description="render settings (surfacedisplay.render.settings.RenderSettings) and the basis",
+)
+
+CAPTURED = Obj(
+    {
+        "path": Field(Str(max_length=4096, description=".npy or .npz luminance image, relative to the scene file"),
+                      required=True),
+        "cd_m2_per_unit": Field(Num(description="calibration of the stored values (cd/m² per unit; default 1)")),
+    },
+    description="a captured HDR light image replacing (or adding) a booth source",
+)
+
+BOOTH = Obj(
+    {
+        "image_shape": Field(Vector(2, integer=True, minimum=1,
+                                    description=f"rows, columns of the light images (texels; default "
+                                                f"{list(DEFAULT_IMAGE_SHAPE)})")),
+        "captured": Field(ByKind("captured light images by source name", mapping=MapOf(CAPTURED),
+                                 null=Choice([None]))),
+    },
+    description="the light booth",
+)
+
+DISPLAY = Obj(
+    {
+        "pitch_deg": Field(Num(description=f"display pitch (degrees; default {DEFAULT_PITCH_DEG:g})")),
+        "roll_deg": Field(Num(description=f"display roll (degrees; default {DEFAULT_ROLL_DEG:g})")),
+        "gravity": Field(Vector(3, description="gravity in the display frame, instead of pitch_deg (any unit)")),
+        "pivot_m": Field(Vector(3, description=f"pivot of the display, world (metres; default {list(DEFAULT_PIVOT_M)})")),
+        "screen_offset_m": Field(Vector(3, description="screen centre from the pivot, display frame (metres; default "
+                                                       f"{list(DEFAULT_SCREEN_OFFSET_M)})")),
+    },
+    description="the display pose",
+)
+
+_SURFACE_COMMON = {
+    "pixels": Field(Vector(2, integer=True, minimum=1,
+                           description=f"width, height (texels; default {list(DEFAULT_PIXELS)})")),
+    "size_mm": Field(Vector(2, description=f"width, height (millimetres; default {list(DEFAULT_SIZE_MM)})")),
+    "offset_mm": Field(Vector(2, description="surface centre from the screen centre, (s, t) (millimetres; default "
+                                             f"{list(DEFAULT_OFFSET_MM)})")),
+}
+
+SURFACE = Tagged(
+    {
+        "colorchecker": Obj({**_SURFACE_COMMON,
+                             "chart": Field(Str(max_length=200, description="colour-science chart name"))},
+                            description="a matte ColorChecker"),
+        "gloss_samples": Obj({**_SURFACE_COMMON,
+                              "alphas": Field(ListOf(Num(), min_items=1, description="Ward alpha of each sample (1)")),
+                              "rho_d": Field(Num(description="diffuse reflectance (1; default 0.1)")),
+                              "rho_s": Field(Num(description="specular reflectance (1; default 0.05)"))},
+                             description="flat grey gloss samples"),
+        "impasto": Obj({**_SURFACE_COMMON,
+                        "strokes": Field(Num(description="brush strokes (count, truncated to a whole number; "
+                                                         "default 14)")),
+                        "relief_mm": Field(Num(description="stroke relief (millimetres; default 0.8)")),
+                        "seed": Field(Num(description="random seed (truncated to a whole number; default 7)")),
+                        "paint_set": Field(Str(max_length=200, description="colour-science reflectance set"))},
+                       description="brush-stroke relief with varying paint and gloss"),
+        "uniform": Obj({**_SURFACE_COMMON,
+                        "reflectance": Field(Num(description="diffuse reflectance (1; default 0.5)")),
+                        "rho_s": Field(Num(description="specular reflectance (1; default 0)")),
+                        "alpha": Field(Num(description="Ward alpha (1; default 0.1)"))},
+                       description="one flat material"),
+    },
+    tag="kind",
+    description="the surface shown on the display",
+)
+
+#: The schema of a scene file.
+SCENE = Obj(
+    {
+        "name": Field(Level("label used in reports (default: the file name)")),
+        "source": Field(Str(max_length=200, description=f"active booth source (default {DEFAULT_SOURCE})")),
+        "booth": Field(_section(BOOTH)),
+        "display": Field(_section(DISPLAY)),
+        "observer_m": Field(Vector(3, description=f"eye position, world (metres; default {list(DEFAULT_OBSERVER_M)})")),
+        "surface": Field(SURFACE, required=True),
+        "render": Field(_section(RENDER)),
+    },
+    description="SurfaceDisplay scene",
+)
 
 
-def _vector(section: dict, key: str, field: str, where: _Where, length: int, default=None) -> np.ndarray:
-    if key not in section:
-        if default is None:
-            raise where.error(field, "is required")
-        return np.array(default, dtype=float)
-    value = section[key]
-    if (
-        not isinstance(value, (list, tuple))
-        or len(value) != length
-        or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in value)
-    ):
-        raise where.error(field, f"expected a list of {length} finite numbers, got {value!r}")
-    return np.array(value, dtype=float)
+class SceneParts(NamedTuple):
+    """What a scene file describes: the keyword arguments of :class:`~surfacedisplay.render.scene.Scene`."""
+
+    booth: LightBooth
+    source_name: str
+    pose: DisplayPose
+    observer_m: np.ndarray
+    surface: MaterialMaps
+    basis: ChannelBasis
+    settings: RenderSettings
+    surface_offset_m: tuple[float, float]
+    name: str
 
 
-def _unknown(section: dict, allowed: set[str], prefix: str, where: _Where) -> None:
-    for key in section:
-        if key not in allowed:
-            name = f"{prefix}.{key}" if prefix else str(key)
-            raise where.error(name, f"unknown field (allowed: {', '.join(sorted(allowed))})")
+def json_schema() -> dict[str, Any]:
+    """The JSON Schema (draft 2020-12) of scene files, for editors."""
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema", **SCENE.json_schema()}
 
 
 def resolve_scene_path(path: str | Path) -> Path:
@@ -143,6 +212,13 @@ def resolve_scene_path(path: str | Path) -> Path:
     Returns
     -------
     pathlib.Path
+        The file; a path that exists but is no regular file is returned as it
+        is, for the reader to refuse with what it is.
+
+    Raises
+    ------
+    ConfigError
+        When there is no such file and no shipped scene of that name.
     """
     candidate = Path(path)
     if candidate.is_file():
@@ -151,7 +227,9 @@ def resolve_scene_path(path: str | Path) -> Path:
     shipped = resources.files("surfacedisplay.render") / "scenes" / name
     if len(candidate.parts) == 1 and shipped.is_file():
         return Path(str(shipped))
-    raise InputError(f"{path}: no such scene file (shipped scenes: {', '.join(shipped_scenes())})")
+    if candidate.exists() or candidate.is_symlink():
+        return candidate
+    raise ConfigError(str(path), 0, 0, "", f"no such scene file (shipped scenes: {', '.join(shipped_scenes())})")
 
 
 def shipped_scenes() -> tuple[str, ...]:
@@ -160,8 +238,29 @@ def shipped_scenes() -> tuple[str, ...]:
     return tuple(sorted(entry.name[:-5] for entry in folder.iterdir() if entry.name.endswith(".yaml")))
 
 
-def load_scene(path: str | Path, source: str | None = None):
-    """Build a :class:`Scene` from a YAML file.
+def read_scene_document(path: str | Path) -> Document:
+    """Read and check a scene file against :data:`SCENE` (structure only; see :func:`read_scene`).
+
+    Parameters
+    ----------
+    path
+        Scene file or shipped scene name.
+
+    Returns
+    -------
+    surfacedisplay.config.reader.Document
+        The checked data (no defaults filled in) and the position of every field.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the file, line, column and field.
+    """
+    return load_yaml(resolve_scene_path(path), SCENE, limits=SCENE_LIMITS, empty="a scene must be a YAML mapping")
+
+
+def read_scene(path: str | Path, source: str | None = None) -> SceneParts:
+    """Read a scene file and build its parts.
 
     Parameters
     ----------
@@ -172,150 +271,51 @@ def load_scene(path: str | Path, source: str | None = None):
 
     Returns
     -------
-    surfacedisplay.render.scene.Scene
+    SceneParts
+        ``Scene(**parts._asdict())`` is the scene.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the file, line, column and field of the first problem
+        (a field the schema refuses, or one the builders refuse).
     """
-    from surfacedisplay.geometry import DisplayPose
-    from surfacedisplay.lighting import LightBooth
-    from surfacedisplay.lighting.booth import DEFAULT_IMAGE_SHAPE
-    from surfacedisplay.render import surfaces
-    from surfacedisplay.render.scene import RenderSettings, Scene
-    from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
+    document = read_scene_document(path)
+    return build_scene(document, source)
 
-    path = resolve_scene_path(path)
-    data, lines = _load_with_lines(path)
-    where = _Where(path, lines)
-    if not isinstance(data, dict):
-        raise InputError(f"{path}: a scene must be a YAML mapping")
-    _unknown(data, _TOP_KEYS, "", where)
-    if "surface" not in data:
-        raise where.error("surface", "is required")
 
-    # render settings
-    render = _section(data, "render", where)
-    _unknown(render, {"channels", *RenderSettings.__dataclass_fields__}, "render", where)
-    channels = render.get("channels", DEFAULT_CHANNELS)
-    try:
-        basis = ChannelBasis.default(int(channels)) if isinstance(channels, int) else None
-    except InputError as error:
-        raise where.error("render.channels", str(error)) from None
-    if basis is None:
-        raise where.error("render.channels", f"expected an integer, got {channels!r}")
-    settings_kwargs = {k: v for k, v in render.items() if k != "channels"}
+def build_scene(document: Document, source: str | None = None) -> SceneParts:
+    """The parts of a checked scene document (defaults filled in, cross-checks done).
+
+    Raises
+    ------
+    ConfigError
+        At the field whose value a builder refuses.
+    """
+    data = document.data
+    file_path = Path(document.file)
+
+    render = data.get("render") or {}
+    basis = _basis(document, render.get("channels", DEFAULT_CHANNELS))
+    settings_kwargs = {key: value for key, value in render.items() if key != "channels"}
     try:
         settings = RenderSettings(**settings_kwargs)
     except InputError as error:
-        field = next((f"render.{k}" for k in settings_kwargs if k in str(error)), "render")
-        raise where.error(field, str(error)) from None
-    except TypeError as error:
-        raise where.error("render", str(error)) from None
+        key = next((k for k in settings_kwargs if k in str(error)), None)
+        raise document.error(("render", key) if key else ("render",), str(error)) from None
 
-    # booth
-    booth_section = _section(data, "booth", where)
-    _unknown(booth_section, {"image_shape", "captured"}, "booth", where)
-    shape = _vector(booth_section, "image_shape", "booth.image_shape", where, 2, DEFAULT_IMAGE_SHAPE)
-    if np.any(shape < 1) or np.any(shape != np.round(shape)):
-        raise where.error("booth.image_shape", f"expected two positive integers, got {shape.tolist()}")
-    booth = LightBooth.default(image_shape=(int(shape[0]), int(shape[1])))
-    captured = booth_section.get("captured", {}) or {}
-    if not isinstance(captured, dict):
-        raise where.error("booth.captured", "expected a mapping of source name to {path, cd_m2_per_unit}")
-    for name, entry in captured.items():
-        field = f"booth.captured.{name}"
-        if not isinstance(entry, dict) or "path" not in entry:
-            raise where.error(field, "expected {path: ..., cd_m2_per_unit: ...}")
-        image_path = Path(entry["path"])
-        if not image_path.is_absolute():
-            image_path = path.parent / image_path
-        factor = _number(entry, "cd_m2_per_unit", f"{field}.cd_m2_per_unit", where, 1.0)
-        try:
-            booth = booth.with_captured(str(name), image_path, factor)
-        except InputError as error:
-            raise where.error(field, str(error)) from None
-
-    source_name = source if source is not None else data.get("source", "D65")
+    booth = _booth(document, data.get("booth") or {}, file_path.parent)
+    source_name = source if source is not None else data.get("source", DEFAULT_SOURCE)
     if source_name not in booth.sources:
-        raise where.error("source", f"unknown booth source {source_name!r} (have: {', '.join(booth.sources)})")
+        raise document.error(("source",), f"unknown booth source {source_name!r}{did_you_mean(source_name, booth.sources)}"
+                                          f" (have: {', '.join(booth.sources)})")
 
-    # display
-    display = _section(data, "display", where)
-    _unknown(display, {"pitch_deg", "roll_deg", "gravity", "pivot_m", "screen_offset_m"}, "display", where)
-    pivot = _vector(display, "pivot_m", "display.pivot_m", where, 3, (0.0, 0.05, 0.05))
-    offset = _vector(display, "screen_offset_m", "display.screen_offset_m", where, 3, (0.0, 0.12, 0.0))
-    if "gravity" in display:
-        if "pitch_deg" in display:
-            raise where.error("display.gravity", "give either gravity or pitch_deg/roll_deg, not both")
-        gravity = _vector(display, "gravity", "display.gravity", where, 3)
-        try:
-            pose = DisplayPose.from_gravity(gravity, pivot, offset, np.radians(_number(display, "roll_deg", "display.roll_deg", where, 0.0)))
-        except InputError as error:
-            raise where.error("display.gravity", str(error)) from None
-    else:
-        pitch = np.radians(_number(display, "pitch_deg", "display.pitch_deg", where, 45.0))
-        roll = np.radians(_number(display, "roll_deg", "display.roll_deg", where, 0.0))
-        pose = DisplayPose(pivot, offset, pitch, roll)
-
-    observer = _vector(data, "observer_m", "observer_m", where, 3, (0.0, 0.2, 0.65))
-
-    # surface
-    surface = _section(data, "surface", where)
-    kind = surface.get("kind")
-    if kind not in _SURFACE_KINDS:
-        raise where.error("surface.kind", f"expected one of {', '.join(_SURFACE_KINDS)}, got {kind!r}")
-    common = {"kind", "pixels", "size_mm", "offset_mm"}
-    extra = {
-        "colorchecker": {"chart"},
-        "gloss_samples": {"alphas", "rho_d", "rho_s"},
-        "impasto": {"strokes", "relief_mm", "seed", "paint_set"},
-        "uniform": {"reflectance", "rho_s", "alpha"},
-    }[kind]
-    _unknown(surface, common | extra, "surface", where)
-    pixels = _vector(surface, "pixels", "surface.pixels", where, 2, (60, 40))
-    if np.any(pixels < 1) or np.any(pixels != np.round(pixels)):
-        raise where.error("surface.pixels", f"expected two positive integers, got {pixels.tolist()}")
-    pixels_t = (int(pixels[0]), int(pixels[1]))
-    size_m = tuple(_vector(surface, "size_mm", "surface.size_mm", where, 2, (60.0, 40.0)) / 1000.0)
-    offset_m = tuple(_vector(surface, "offset_mm", "surface.offset_mm", where, 2, (0.0, 0.0)) / 1000.0)
-    try:
-        if kind == "colorchecker":
-            maps = surfaces.colorchecker(basis, pixels_t, size_m, chart=surface.get("chart", "ColorChecker N Ohta"))
-        elif kind == "gloss_samples":
-            alphas = surface.get("alphas", list(surfaces.GLOSS_ALPHAS))
-            if not isinstance(alphas, list) or not alphas:
-                raise where.error("surface.alphas", "expected a list of positive numbers")
-            maps = surfaces.gloss_samples(
-                basis,
-                tuple(alphas),
-                pixels_t,
-                size_m,
-                rho_d=_number(surface, "rho_d", "surface.rho_d", where, 0.1),
-                rho_s=_number(surface, "rho_s", "surface.rho_s", where, 0.05),
-            )
-        elif kind == "impasto":
-            maps = surfaces.impasto(
-                basis,
-                pixels_t,
-                size_m,
-                strokes=int(_number(surface, "strokes", "surface.strokes", where, 14)),
-                relief_m=_number(surface, "relief_mm", "surface.relief_mm", where, 0.8) / 1000.0,
-                seed=int(_number(surface, "seed", "surface.seed", where, 7)),
-                paint_set=surface.get("paint_set", "CIE 2017 CES 99"),
-            )
-        else:
-            maps = surfaces.uniform(
-                basis,
-                _number(surface, "reflectance", "surface.reflectance", where, 0.5),
-                pixels_t,
-                size_m,
-                rho_s=_number(surface, "rho_s", "surface.rho_s", where, 0.0),
-                alpha=_number(surface, "alpha", "surface.alpha", where, 0.1),
-            )
-    except InputError as error:
-        if str(error).startswith(str(path)):
-            raise
-        raise where.error("surface", str(error)) from None
-
-    name = str(data.get("name", path.stem))
-    return Scene(
+    pose = _pose(document, data.get("display") or {})
+    observer = np.array(data.get("observer_m", DEFAULT_OBSERVER_M), dtype=float)
+    surface = data["surface"]
+    maps = _surface(document, surface, basis)
+    offset_m = tuple(np.array(surface.get("offset_mm", DEFAULT_OFFSET_MM), dtype=float) / 1000.0)
+    return SceneParts(
         booth=booth,
         source_name=str(source_name),
         pose=pose,
@@ -324,5 +324,63 @@ def load_scene(path: str | Path, source: str | None = None):
         basis=basis,
         settings=settings,
         surface_offset_m=offset_m,
-        name=name,
+        name=str(data.get("name", file_path.stem)),
     )
+
+
+def _basis(document: Document, channels: int) -> ChannelBasis:
+    try:
+        return ChannelBasis.default(int(channels))
+    except InputError as error:
+        raise document.error(("render", "channels"), str(error)) from None
+
+
+def _booth(document: Document, section: dict[str, Any], folder: Path) -> LightBooth:
+    shape = section.get("image_shape", DEFAULT_IMAGE_SHAPE)
+    booth = LightBooth.default(image_shape=(int(shape[0]), int(shape[1])))
+    for name, entry in (section.get("captured") or {}).items():
+        image_path = Path(entry["path"])
+        if not image_path.is_absolute():
+            image_path = folder / image_path
+        try:
+            booth = booth.with_captured(str(name), image_path, entry.get("cd_m2_per_unit", 1.0))
+        except InputError as error:
+            raise document.error(("booth", "captured", name), str(error)) from None
+    return booth
+
+
+def _pose(document: Document, display: dict[str, Any]) -> DisplayPose:
+    pivot = np.array(display.get("pivot_m", DEFAULT_PIVOT_M), dtype=float)
+    offset = np.array(display.get("screen_offset_m", DEFAULT_SCREEN_OFFSET_M), dtype=float)
+    roll_rad = np.radians(display.get("roll_deg", DEFAULT_ROLL_DEG))
+    if "gravity" not in display:
+        return DisplayPose(pivot, offset, np.radians(display.get("pitch_deg", DEFAULT_PITCH_DEG)), roll_rad)
+    if "pitch_deg" in display:
+        raise document.error(("display", "gravity"), "give either gravity or pitch_deg/roll_deg, not both")
+    try:
+        return DisplayPose.from_gravity(np.array(display["gravity"], dtype=float), pivot, offset, roll_rad)
+    except InputError as error:
+        raise document.error(("display", "gravity"), str(error)) from None
+
+
+def _surface(document: Document, surface: dict[str, Any], basis: ChannelBasis) -> MaterialMaps:
+    pixels = surface.get("pixels", DEFAULT_PIXELS)
+    pixels_t = (int(pixels[0]), int(pixels[1]))
+    size_m = tuple(np.array(surface.get("size_mm", DEFAULT_SIZE_MM), dtype=float) / 1000.0)
+    kind = surface["kind"]
+    try:
+        if kind == "colorchecker":
+            return surfaces.colorchecker(basis, pixels_t, size_m, chart=surface.get("chart", "ColorChecker N Ohta"))
+        if kind == "gloss_samples":
+            return surfaces.gloss_samples(basis, tuple(surface.get("alphas", surfaces.GLOSS_ALPHAS)), pixels_t, size_m,
+                                          rho_d=surface.get("rho_d", 0.1), rho_s=surface.get("rho_s", 0.05))
+        if kind == "impasto":
+            return surfaces.impasto(basis, pixels_t, size_m, strokes=int(surface.get("strokes", 14)),
+                                    relief_m=surface.get("relief_mm", 0.8) / 1000.0, seed=int(surface.get("seed", 7)),
+                                    paint_set=surface.get("paint_set", "CIE 2017 CES 99"))
+        return surfaces.uniform(basis, surface.get("reflectance", 0.5), pixels_t, size_m,
+                                rho_s=surface.get("rho_s", 0.0), alpha=surface.get("alpha", 0.1))
+    except InputError as error:
+        if isinstance(error, ConfigError):
+            raise
+        raise document.error(("surface",), str(error)) from None

@@ -32,7 +32,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from surfacedisplay.render.preview import write_preview
-    from surfacedisplay.render.scene_yaml import load_scene
+    from surfacedisplay.render.scene import load_scene
 
     scene = load_scene(args.scene, source=args.source)
     start = time.perf_counter()

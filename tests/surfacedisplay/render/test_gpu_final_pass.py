@@ -11,7 +11,7 @@ from surfacedisplay.display.lut import COUNT_MAX, LUT_SIZE
 from surfacedisplay.render.gpu import GpuRenderer
 from surfacedisplay.render.gpu.final import final_pass_inputs, flare_lights
 from surfacedisplay.render.scene import RenderSettings
-from surfacedisplay.render.scene_yaml import load_scene
+from surfacedisplay.render.scene import load_scene
 
 pytestmark = pytest.mark.gl
 

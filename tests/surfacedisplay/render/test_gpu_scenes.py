@@ -15,7 +15,8 @@ import yaml
 
 from surfacedisplay.render import reference
 from surfacedisplay.render.gpu import GpuRenderer, all_effects_variant, variant_for
-from surfacedisplay.render.scene_yaml import load_scene, resolve_scene_path, shipped_scenes
+from surfacedisplay.render.scene import load_scene
+from surfacedisplay.render.scene_yaml import resolve_scene_path, shipped_scenes
 from surfacedisplay.spectral import delta_e00, illuminant_xyz
 
 pytestmark = pytest.mark.gl

@@ -13,7 +13,7 @@ from surfacedisplay.render.effects import Effect
 from surfacedisplay.render.gpu import KNOWN_DEFINES, GpuRenderer, ShaderCompileError, Variant, all_effects_variant, variant_for
 from surfacedisplay.render.gpu import source as glsl
 from surfacedisplay.render.scene import RenderSettings
-from surfacedisplay.render.scene_yaml import load_scene
+from surfacedisplay.render.scene import load_scene
 from surfacedisplay.spectral import DEFAULT_CHANNELS
 
 pytestmark = pytest.mark.gl

@@ -22,7 +22,7 @@ import moderngl
 import numpy as np
 from surfacedisplay.render import reference
 from surfacedisplay.render.gpu import GpuRenderer
-from surfacedisplay.render.scene_yaml import load_scene
+from surfacedisplay.render.scene import load_scene
 from surfacedisplay.spectral import delta_e00, illuminant_xyz
 
 assert glfw.init()

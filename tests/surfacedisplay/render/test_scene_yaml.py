@@ -7,8 +7,8 @@ import pytest
 
 from surfacedisplay.errors import InputError
 from surfacedisplay.render.effects import Effect
-from surfacedisplay.render.scene import RenderSettings, Scene
-from surfacedisplay.render.scene_yaml import load_scene, shipped_scenes
+from surfacedisplay.render.scene import RenderSettings, Scene, load_scene
+from surfacedisplay.render.scene_yaml import shipped_scenes
 
 
 def test_shipped_scenes_are_package_data():
@@ -67,12 +67,16 @@ def test_custom_scene(tmp_path):
 @pytest.mark.parametrize(
     "old, new, message",
     [
-        ("pitch_deg: 30", "pitch_deg: steep", ":6: display.pitch_deg: expected a finite number"),
-        ("source: D50", "source: F99", ":2: source: unknown booth source"),
-        ("kind: uniform", "kind: marble", ":9: surface.kind: expected one of"),
-        ("  reflectance: 0.4", "  reflectance: 0.4\n  glitter: 3", ":13: surface.glitter: unknown field"),
-        ("observer_m: [0.0, 0.3, 0.6]", "observer_m: [0.0, 0.3]", ":7: observer_m: expected a list of 3"),
-        ("image_shape: [10, 16]", "image_shape: [10, 0]", ":4: booth.image_shape: expected two positive integers"),
+        ("pitch_deg: 30", "pitch_deg: steep", ":6:14: display.pitch_deg: expected a number, got str 'steep'"),
+        ("source: D50", "source: F99", ":2:9: source: unknown booth source 'F99'"),
+        ("kind: uniform", "kind: marble", ":9:9: surface.kind: unknown value 'marble'; expected one of colorchecker"),
+        ("  reflectance: 0.4", "  reflectance: 0.4\n  glitter: 3", ":13:3: surface.glitter: unknown key; allowed: kind,"),
+        ("  reflectance: 0.4", "  reflectance: 0.4\n  rho_ss: 3", "surface.rho_ss: unknown key (did you mean 'rho_s'?)"),
+        ("observer_m: [0.0, 0.3, 0.6]", "observer_m: [0.0, 0.3]", ":7:13: observer_m: expected a list of 3 finite numbers"),
+        ("image_shape: [10, 16]", "image_shape: [10, 0]",
+         ":4:16: booth.image_shape: expected a list of 2 positive integers, got [10, 0]"),
+        ("name: test", "name: test\nrendr: {}", ":2:1: rendr: unknown key (did you mean 'render'?)"),
+        ("display:", "display:\n  gravity: [0, -1, 0]", ":6:12: display.gravity: give either gravity or pitch_deg"),
     ],
 )
 def test_errors_name_line_and_field(tmp_path, old, new, message):
@@ -86,10 +90,10 @@ def test_errors_name_line_and_field(tmp_path, old, new, message):
 
 def test_render_settings_errors(tmp_path):
     path = write(tmp_path, BASE + "render:\n  fis_samples: 0\n")
-    with pytest.raises(InputError, match=r":14: render.fis_samples"):
+    with pytest.raises(InputError, match=r":14:16: render.fis_samples: 0 is below the minimum 1"):
         Scene.from_yaml(path)
     with pytest.raises(InputError, match="no such scene"):
         Scene.from_yaml(tmp_path / "missing.yaml")
     bad = write(tmp_path, "surface: [1, 2\n")
-    with pytest.raises(InputError, match="invalid YAML"):
+    with pytest.raises(InputError, match=r"scene.yaml:2:1: YAML syntax error"):
         Scene.from_yaml(bad)

@@ -1,0 +1,64 @@
+"""Accuracy and cost settings of the renderers (:class:`RenderSettings`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from surfacedisplay.errors import InputError
+
+SPECULAR_MODES = ("hybrid", "median_cut", "fis")
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    """Accuracy/cost settings of the renderers.
+
+    Parameters
+    ----------
+    median_cut_lights
+        n of the median cut (32 in the paper).
+    fis_samples
+        Importance samples per pixel for narrow lobes.
+    lod_bias
+        Mip-level bias of filtered importance sampling.
+    horizon_sectors
+        K azimuth sectors of the horizon maps (18 in the paper).
+    shadows
+        Use horizon-map shadows when the surface has relief.
+    specular
+        ``hybrid`` (per-pixel choice), ``median_cut`` or ``fis`` only.
+    fis_alpha_min
+        At or below this α the hybrid uses FIS alone.
+    fis_alpha_max
+        At or above this α the hybrid uses median cut alone.
+    chunk_pixels
+        Pixels processed at once by the reference renderer (memory bound).
+    """
+
+    median_cut_lights: int = 32
+    fis_samples: int = 32
+    lod_bias: float = 0.0
+    horizon_sectors: int = 18
+    shadows: bool = True
+    specular: str = "hybrid"
+    fis_alpha_min: float = 0.002
+    fis_alpha_max: float = 0.5
+    chunk_pixels: int = 8192
+
+    def __post_init__(self) -> None:
+        for name in ("median_cut_lights", "fis_samples", "horizon_sectors", "chunk_pixels"):
+            value = getattr(self, name)
+            if int(value) != value or value < 1:
+                raise InputError(f"render setting {name} must be a positive integer, got {value!r}")
+            object.__setattr__(self, name, int(value))
+        if self.specular not in SPECULAR_MODES:
+            raise InputError(f"render setting specular must be one of {', '.join(SPECULAR_MODES)}, got {self.specular!r}")
+        for name in ("lod_bias", "fis_alpha_min", "fis_alpha_max"):
+            value = float(getattr(self, name))
+            if not np.isfinite(value):
+                raise InputError(f"render setting {name} must be finite")
+            object.__setattr__(self, name, value)
+        if self.fis_alpha_min > self.fis_alpha_max:
+            raise InputError("render setting fis_alpha_min must not exceed fis_alpha_max")
