@@ -137,8 +137,17 @@ def _open_error(name: str, path: str | Path, error: OSError) -> ConfigError:
     return ConfigError(name, 0, 0, "", f"cannot open: {error.strerror or error}")
 
 
-def decode_utf8(raw: bytes, shown: str) -> str:
-    """UTF-8 text of ``raw``; an invalid byte is one error with its line, column and byte offset.
+def decode_text(raw: bytes, shown: str, encoding: str = "utf-8") -> str:
+    """The text of ``raw``; an invalid byte is one error with its line, column and byte offset.
+
+    Parameters
+    ----------
+    raw
+        The bytes.
+    shown
+        Name used in errors.
+    encoding
+        ``utf-8`` (every text file but the ASCII tables) or ``ascii``.
 
     Raises
     ------
@@ -146,24 +155,26 @@ def decode_utf8(raw: bytes, shown: str) -> str:
         ``file:line:col: not UTF-8 text (byte N: ...)``.
     """
     try:
-        return raw.decode("utf-8")
+        return raw.decode(encoding)
     except UnicodeDecodeError as error:
         line = raw.count(b"\n", 0, error.start) + 1
         column = error.start - (raw.rfind(b"\n", 0, error.start) + 1) + 1
+        label = "UTF-8" if encoding.replace("-", "").lower() == "utf8" else encoding.upper()
         raise ConfigError(shown, line, column, "",
-                          f"not UTF-8 text (byte {error.start}: {error.reason})") from None
+                          f"not {label} text (byte {error.start}: {error.reason})") from None
 
 
-def read_text(path: str | Path, max_bytes: int, *, shown: str | None = None) -> str:
-    """The UTF-8 text of a regular file of at most ``max_bytes`` bytes (see :func:`read_bytes`).
+def read_text(path: str | Path, max_bytes: int, *, shown: str | None = None, encoding: str = "utf-8") -> str:
+    """The text of a regular file of at most ``max_bytes`` bytes (see :func:`read_bytes`).
 
     Raises
     ------
     ConfigError
-        As :func:`read_bytes`, and for bytes that are not UTF-8 (with their position).
+        As :func:`read_bytes`, and for bytes that are not ``encoding`` text
+        (with their position).
     """
     name = str(path) if shown is None else shown
-    return decode_utf8(read_bytes(path, max_bytes, shown=name), name)
+    return decode_text(read_bytes(path, max_bytes, shown=name), name, encoding)
 
 
 @dataclass

@@ -56,13 +56,14 @@ def _scalar(where: Where, expected: str) -> Any:
 
 
 class Str(Spec):
-    """A string, optionally from a fixed set of choices or matching a pattern."""
+    """A string, optionally from a fixed set of choices or matching a pattern (``min_length=1``: not empty)."""
 
     def __init__(self, enum: Sequence[str] | None = None, pattern: str | None = None,
-                 max_length: int = 10_000, description: str = "") -> None:
+                 max_length: int = 10_000, description: str = "", min_length: int = 0) -> None:
         self.enum = list(enum) if enum is not None else None
         self.pattern = pattern
         self.max_length = max_length
+        self.min_length = min_length
         self.description = description
 
     def check(self, where: Where) -> str:
@@ -71,6 +72,9 @@ class Str(Spec):
             raise where.error(f"expected a string, got {type(value).__name__} {value!r}")
         if len(value) > self.max_length:
             raise where.error(f"string longer than {self.max_length} characters")
+        if len(value) < self.min_length:
+            raise where.error("must not be empty" if self.min_length == 1 else
+                              f"string shorter than {self.min_length} characters")
         if self.enum is not None and value not in self.enum:
             raise where.error(f"unknown value {value!r}{did_you_mean(value, self.enum)}; expected one of {', '.join(self.enum)}")
         if self.pattern is not None and not re.fullmatch(self.pattern, value):
@@ -79,6 +83,8 @@ class Str(Spec):
 
     def json_schema(self) -> dict[str, Any]:
         schema: dict[str, Any] = {"type": "string", "maxLength": self.max_length}
+        if self.min_length:
+            schema["minLength"] = self.min_length
         if self.enum is not None:
             schema["enum"] = list(self.enum)
         if self.pattern is not None:
@@ -374,7 +380,7 @@ class Obj(Spec):
         result: dict[str, Any] = {}
         for key, child in mapping_items(where):
             if key not in self.fields:
-                line, column = _key_position(where, key)
+                line, column = key_position(where, key)
                 raise ConfigError(
                     child.file, line, column, child.field_path,
                     f"unknown key{did_you_mean(key, self.fields)}; allowed: {', '.join(self.fields)}",
@@ -410,7 +416,8 @@ class Obj(Spec):
         return self._with_description(schema)
 
 
-def _key_position(where: Where, key: str) -> tuple[int, int]:
+def key_position(where: Where, key: str) -> tuple[int, int]:
+    """1-based line and column of ``key`` in the mapping at ``where`` (the mapping's own when absent)."""
     for key_node, _ in where.node.value:
         if isinstance(key_node, yaml.ScalarNode) and str(key_node.value) == key:
             return key_node.start_mark.line + 1, key_node.start_mark.column + 1

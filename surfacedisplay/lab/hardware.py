@@ -32,47 +32,123 @@ the drivers; with ``simulate=True`` it also makes each device's twin and
 points the driver at it (a pty for serial devices, the seabreeze boundary for
 Ocean Optics, a UDP port on 127.0.0.1 for opentrack), so the same driver code
 runs. The PR-655 cannot watch a simulated booth, so a simulated ``pr655``
-spectrometer is the serial booth spectrometer twin. Every error in the file is
-one :class:`~surfacedisplay.errors.InputError` line naming the file, line and
-field.
+spectrometer is the serial booth spectrometer twin. The file is read by the
+one reader and checked against :data:`HARDWARE` (each device section
+:class:`~surfacedisplay.config.spec.Tagged` by its driver; a larger file can
+include :data:`HARDWARE_FIELDS`): every error is one
+:class:`~surfacedisplay.config.errors.ConfigError` line naming the file, line,
+column and field.
 """
 
 from __future__ import annotations
 
+import io
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
-from surfacedisplay.lab.booth_light import SimulatedBoothLight
+from surfacedisplay.config.errors import ConfigError
+from surfacedisplay.config.limits import MAX_TABLE_BYTES, YAML_LIMITS
+from surfacedisplay.config.reader import Document, load_yaml, read_text
+from surfacedisplay.config.spec import (
+    ByKind, Choice, Field, Int, ListOf, Num, Obj, Str, Tagged, Vector, key_position,
+)
+from surfacedisplay.devices.head_tracker import TrackerTransform
 from surfacedisplay.errors import InputError
+from surfacedisplay.lab.booth_light import SimulatedBoothLight
+from surfacedisplay.lighting.classify import load_reference_spectra
+
+#: The limits of a hardware file (bytes, nodes, depth).
+HARDWARE_LIMITS = YAML_LIMITS
+
+_DEVICE_PATH = Str(min_length=1, max_length=4096, description="serial device path (/dev/ttyUSB0, COM3)")
+_PERIOD_S = Num(exclusive_minimum=0.0, description="seconds between readings")
+_REFERENCES = Str(min_length=1, max_length=4096, description="CSV of each booth source's spectrum as this sensor "
+                                                             "reports it (lighting.classify), relative to the file")
+
+#: The ``spectrometer`` section, by driver.
+SPECTROMETER = Tagged(
+    {
+        "ocean_optics": Obj({
+            "serial_number": Field(Str(min_length=1, max_length=200, description="which one (first found if absent)")),
+            "integration_time_ms": Field(Num(exclusive_minimum=0.0, description="integration time (milliseconds)")),
+            "calibration": Field(Str(min_length=1, max_length=4096,
+                                     description="CSV wavelength_nm,factor (radiance per count/s), relative to the "
+                                                 "file")),
+            "period_s": Field(_PERIOD_S),
+            "references": Field(_REFERENCES),
+        }, description="an Ocean Optics spectrometer (seabreeze)"),
+        "pr655": Obj({"port": Field(_DEVICE_PATH, required=True), "period_s": Field(_PERIOD_S),
+                      "references": Field(_REFERENCES)}, description="a PR-655 on a serial port"),
+        "serial": Obj({"port": Field(_DEVICE_PATH, required=True), "period_s": Field(_PERIOD_S),
+                       "baudrate": Field(Int(1, description="bits per second")), "references": Field(_REFERENCES)},
+                      description="the serial booth spectrometer"),
+    },
+    tag="driver",
+    description="the booth spectrometer",
+)
+
+_TRACKER_TO_WORLD = Obj(
+    {
+        "rotation_deg": Field(Vector(3, description="extrinsic x, y, z Euler angles (degrees)")),
+        "matrix": Field(ListOf(Vector(3), 3, 3, description="3x3 rotation, columns the tracker axes in world axes")),
+        "translation_m": Field(Vector(3, description="tracker origin in the world (metres)")),
+        "eye_offset_m": Field(Vector(3, description="eye from the tracked point, tracker frame (metres)")),
+    },
+    description="the tracker frame in the world (devices.head_tracker.TrackerTransform.from_config)",
+)
+
+#: The ``head_tracker`` section, by driver.
+HEAD_TRACKER = Tagged(
+    {
+        "opentrack": Obj({
+            "host": Field(Str(min_length=1, max_length=200, description="bind address (default 127.0.0.1)")),
+            "port": Field(Int(0, 65535, description="UDP port (default 4242)")),
+            "rate_hz": Field(Num(exclusive_minimum=0.0, description="expected datagram rate (hertz)")),
+            "tracker_to_world": Field(ByKind(_TRACKER_TO_WORLD.description, mapping=_TRACKER_TO_WORLD,
+                                             null=Choice([None]))),
+        }, description="opentrack's UDP output"),
+    },
+    tag="driver",
+    description="the head tracker",
+)
+
+#: The ``accelerometer`` section, by driver.
+ACCELEROMETER = Tagged(
+    {
+        "serial": Obj({
+            "port": Field(_DEVICE_PATH, required=True),
+            "baudrate": Field(Int(1, description="bits per second")),
+            "sensor_to_display": Field(ListOf(Vector(3), 3, 3, description="3x3 rotation, sensor to display frame")),
+            "sensor_to_display_deg": Field(Vector(3, description="x, y, z Euler angles, sensor to display frame "
+                                                                 "(degrees)")),
+        }, description="a serial accelerometer"),
+    },
+    tag="driver",
+    description="the accelerometer on the display",
+)
+
+#: The fields of a sensors' hardware file (a larger lab file can include them).
+HARDWARE_FIELDS = {
+    "spectrometer": Field(SPECTROMETER),
+    "head_tracker": Field(HEAD_TRACKER),
+    "accelerometer": Field(ACCELEROMETER),
+    "raw_log_dir": Field(Str(min_length=1, max_length=4096, description="folder of the raw-traffic logs, relative "
+                                                                        "to the file")),
+}
+
+#: The schema of a sensors' hardware file.
+HARDWARE = Obj(HARDWARE_FIELDS, description="SurfaceDisplay sensors: which driver and port each uses")
 
 #: Device sections and the drivers each accepts.
 DRIVERS: dict[str, tuple[str, ...]] = {
-    "spectrometer": ("ocean_optics", "pr655", "serial"),
-    "head_tracker": ("opentrack",),
-    "accelerometer": ("serial",),
+    kind: tuple(spec.variants) for kind, spec in
+    (("spectrometer", SPECTROMETER), ("head_tracker", HEAD_TRACKER), ("accelerometer", ACCELEROMETER))
 }
-#: Options each driver accepts besides ``driver``.
-OPTIONS: dict[tuple[str, str], frozenset[str]] = {
-    ("spectrometer", "ocean_optics"): frozenset(
-        {"serial_number", "integration_time_ms", "calibration", "period_s", "references"}
-    ),
-    ("spectrometer", "pr655"): frozenset({"port", "period_s", "references"}),
-    ("spectrometer", "serial"): frozenset({"port", "period_s", "baudrate", "references"}),
-    ("head_tracker", "opentrack"): frozenset({"host", "port", "rate_hz", "tracker_to_world"}),
-    ("accelerometer", "serial"): frozenset({"port", "baudrate", "sensor_to_display", "sensor_to_display_deg"}),
-}
-#: Options that must be given.
-REQUIRED: dict[tuple[str, str], frozenset[str]] = {
-    ("spectrometer", "pr655"): frozenset({"port"}),
-    ("spectrometer", "serial"): frozenset({"port"}),
-    ("accelerometer", "serial"): frozenset({"port"}),
-}
-
 
 @dataclass(frozen=True)
 class DeviceSpec:
@@ -129,147 +205,6 @@ class HardwareConfig:
 # -- loading ----------------------------------------------------------------------------------------
 
 
-def _load_with_lines(path: Path) -> tuple[Any, dict[str, int]]:
-    import yaml
-
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{path}: cannot read hardware file: {error}") from None
-    try:
-        data = yaml.safe_load(text)
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as error:
-        mark = error.problem_mark
-        line = f":{mark.line + 1}" if mark is not None else ""
-        raise InputError(f"{path}{line}: not valid YAML: {error.problem}") from None
-    except yaml.YAMLError as error:
-        raise InputError(f"{path}: not valid YAML: {error}") from None
-    lines: dict[str, int] = {}
-
-    def walk(current: Any, prefix: str) -> None:
-        if isinstance(current, yaml.MappingNode):
-            for key, value in current.value:
-                name = f"{prefix}{key.value}"
-                lines[name] = key.start_mark.line + 1
-                walk(value, name + ".")
-
-    walk(node, "")
-    return data, lines
-
-
-class _Where:
-    def __init__(self, path: Path, lines: dict[str, int]) -> None:
-        self.path = path
-        self.lines = lines
-
-    def at(self, field_name: str) -> str:
-        line = self.lines.get(field_name)
-        if line is None and "." in field_name:
-            line = self.lines.get(field_name.rsplit(".", 1)[0])
-        return f"{self.path}:{line}" if line is not None else str(self.path)
-
-    def error(self, field_name: str, message: str) -> InputError:
-        return InputError(f"{self.at(field_name)}: {field_name}: {message}")
-
-
-def _positive(value: Any, field_name: str, where: _Where) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-        raise where.error(field_name, f"must be a positive number, got {value!r}")
-    return float(value)
-
-
-def _check_options(kind: str, driver: str, section: Mapping[str, Any], where: _Where, base: Path) -> dict[str, Any]:
-    options = {key: value for key, value in section.items() if key != "driver"}
-    allowed = OPTIONS[(kind, driver)]
-    for key in options:
-        if key not in allowed:
-            raise where.error(f"{kind}.{key}", f"unknown field for driver {driver!r} (known: {', '.join(sorted(allowed))})")
-    for key in REQUIRED.get((kind, driver), frozenset()):
-        if key not in options:
-            raise where.error(f"{kind}.driver", f"driver {driver!r} needs {key!r}")
-    checked: dict[str, Any] = {}
-    for key, value in options.items():
-        name = f"{kind}.{key}"
-        if key in ("port",) and kind != "head_tracker":
-            if not isinstance(value, str) or not value:
-                raise where.error(name, f"must be a device path, got {value!r}")
-            checked[key] = value
-        elif key == "port":
-            if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 65535:
-                raise where.error(name, f"must be a UDP port 0..65535, got {value!r}")
-            checked[key] = value
-        elif key in ("host", "serial_number"):
-            if not isinstance(value, str) or not value:
-                raise where.error(name, f"must be a non-empty string, got {value!r}")
-            checked[key] = value
-        elif key == "baudrate":
-            if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
-                raise where.error(name, f"must be a positive integer, got {value!r}")
-            checked[key] = value
-        elif key in ("period_s", "rate_hz", "integration_time_ms"):
-            checked[key] = _positive(value, name, where)
-        elif key == "calibration":
-            checked[key] = _load_calibration(value, name, where, base)
-        elif key == "references":
-            checked[key] = _load_references(value, name, where, base)
-        elif key == "tracker_to_world":
-            from surfacedisplay.devices.head_tracker import TrackerTransform
-
-            try:
-                checked[key] = TrackerTransform.from_config(value, where=name)
-            except InputError as error:
-                raise InputError(f"{where.at(name)}: {error}") from None
-        elif key in ("sensor_to_display", "sensor_to_display_deg"):
-            checked["sensor_to_display"] = _mount(key, value, name, where)
-    if "sensor_to_display" in options and "sensor_to_display_deg" in options:
-        raise where.error(f"{kind}.sensor_to_display", "give sensor_to_display or sensor_to_display_deg, not both")
-    return checked
-
-
-def _mount(key: str, value: Any, name: str, where: _Where) -> np.ndarray:
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise where.error(name, "must be numbers") from None
-    if key == "sensor_to_display_deg":
-        if array.shape != (3,) or not np.all(np.isfinite(array)):
-            raise where.error(name, f"must be 3 angles in degrees, got {value!r}")
-        from scipy.spatial.transform import Rotation
-
-        return Rotation.from_euler("xyz", array, degrees=True).as_matrix()
-    if array.shape != (3, 3) or not np.allclose(array @ array.T, np.eye(3), atol=1e-6) or not np.linalg.det(array) > 0:
-        raise where.error(name, "must be a 3x3 rotation matrix")
-    return array
-
-
-def _load_calibration(value: Any, name: str, where: _Where, base: Path) -> tuple[np.ndarray, np.ndarray]:
-    if not isinstance(value, str) or not value:
-        raise where.error(name, f"must be a file name, got {value!r}")
-    path = Path(value) if Path(value).is_absolute() else base / value
-    try:
-        table = np.loadtxt(path, delimiter=",", ndmin=2, comments="#")
-    except (OSError, ValueError) as error:
-        raise where.error(name, f"cannot read calibration {path}: {error}") from None
-    if table.shape[1] != 2 or table.shape[0] < 2 or not np.all(np.isfinite(table)):
-        raise where.error(name, f"{path}: need rows of wavelength_nm,factor")
-    if np.any(np.diff(table[:, 0]) <= 0) or np.any(table[:, 1] < 0):
-        raise where.error(name, f"{path}: wavelengths must increase and factors be >= 0")
-    return table[:, 0].copy(), table[:, 1].copy()
-
-
-def _load_references(value: Any, name: str, where: _Where, base: Path) -> dict[str, np.ndarray]:
-    from surfacedisplay.lighting.classify import load_reference_spectra
-
-    if not isinstance(value, str) or not value:
-        raise where.error(name, f"must be a file name, got {value!r}")
-    path = Path(value) if Path(value).is_absolute() else base / value
-    try:
-        return load_reference_spectra(path)
-    except InputError as error:
-        raise where.error(name, str(error)) from None
-
-
 def load_hardware(path: str | Path) -> HardwareConfig:
     """Read and check a hardware file.
 
@@ -284,40 +219,120 @@ def load_hardware(path: str | Path) -> HardwareConfig:
 
     Raises
     ------
-    InputError
-        One line naming the file, line and field of the first problem.
+    ConfigError
+        One line naming the file, line, column and field of the first problem.
     """
-    path = Path(path)
-    data, lines = _load_with_lines(path)
-    where = _Where(path, lines)
-    if data is None:
-        raise InputError(f"{path}: empty hardware file")
-    if not isinstance(data, dict):
-        raise InputError(f"{path}:1: a hardware file is a mapping of device sections, got {type(data).__name__}")
-    devices: dict[str, DeviceSpec] = {}
-    raw_log_dir = None
-    for key, section in data.items():
-        if key == "raw_log_dir":
-            if not isinstance(section, str) or not section:
-                raise where.error(key, f"must be a folder name, got {section!r}")
-            raw_log_dir = Path(section) if Path(section).is_absolute() else path.parent / section
-            continue
-        if key not in DRIVERS:
-            known = ", ".join([*DRIVERS, "raw_log_dir"])
-            raise where.error(str(key), f"unknown section (known: {known})")
-        if not isinstance(section, dict):
-            raise where.error(key, f"must be a mapping with a driver, got {section!r}")
-        driver = section.get("driver")
-        if driver is None:
-            raise where.error(key, "missing 'driver'")
-        if driver not in DRIVERS[key]:
-            raise where.error(f"{key}.driver", f"unknown driver {driver!r} (known: {', '.join(DRIVERS[key])})")
-        options = _check_options(key, driver, section, where, path.parent)
-        devices[key] = DeviceSpec(key, driver, options, where.at(key))
-    if not devices:
-        raise InputError(f"{path}: names no device (sections: {', '.join(DRIVERS)})")
-    return HardwareConfig(devices=devices, raw_log_dir=raw_log_dir, path=path)
+    document = load_yaml(path, HARDWARE, limits=HARDWARE_LIMITS, empty="empty hardware file")
+    return build_hardware(document, Path(path))
 
+
+def build_hardware(document: Document, path: Path, at: tuple[str | int, ...] = ()) -> HardwareConfig:
+    """The :class:`HardwareConfig` of a checked document whose :data:`HARDWARE_FIELDS` are at ``at``.
+
+    Parameters
+    ----------
+    document
+        The checked document.
+    path
+        The file (relative paths in it resolve against its folder).
+    at
+        Where the device sections are in the document (``()``: at the top).
+
+    Raises
+    ------
+    ConfigError
+        At the field whose file cannot be read or whose value is refused.
+    """
+    data = document.data
+    for part in at:
+        data = data[part]
+    base = path.parent
+    devices: dict[str, DeviceSpec] = {}
+    for kind in DRIVERS:
+        if kind not in data:
+            continue
+        section = dict(data[kind])
+        driver = section.pop("driver")
+        options = _options(document, at + (kind,), section, base)
+        devices[kind] = DeviceSpec(kind, driver, options, _section_where(document, at, kind))
+    if not devices:
+        raise document.error(at, f"names no device (sections: {', '.join(DRIVERS)})")
+    raw_log_dir = data.get("raw_log_dir")
+    return HardwareConfig(devices=devices, raw_log_dir=_relative(raw_log_dir, base) if raw_log_dir else None,
+                          path=path)
+
+
+def _section_where(document: Document, at: tuple[str | int, ...], kind: str) -> str:
+    """``file:line`` of a section's key."""
+    parent = document.at(at)
+    line, _ = key_position(parent, kind)
+    return f"{document.file}:{line}"
+
+
+def _relative(text: str, base: Path) -> Path:
+    return Path(text) if Path(text).is_absolute() else base / text
+
+
+def _options(document: Document, at: tuple[str | int, ...], section: dict[str, Any], base: Path) -> dict[str, Any]:
+    """A device section's options, files read and matrices built (the schema checked the rest)."""
+    options = dict(section)
+    if "calibration" in options:
+        options["calibration"] = _read_calibration(document, at + ("calibration",), options["calibration"], base)
+    if "references" in options:
+        options["references"] = _read_references(document, at + ("references",), options["references"], base)
+    if "tracker_to_world" in options:
+        options["tracker_to_world"] = _tracker_transform(document, at + ("tracker_to_world",),
+                                                         options["tracker_to_world"])
+    if "sensor_to_display" in options and "sensor_to_display_deg" in options:
+        raise document.error(at + ("sensor_to_display",), "give sensor_to_display or sensor_to_display_deg, not both")
+    if "sensor_to_display_deg" in options:
+        angles = np.asarray(options.pop("sensor_to_display_deg"), dtype=float)
+        options["sensor_to_display"] = Rotation.from_euler("xyz", angles, degrees=True).as_matrix()
+    elif "sensor_to_display" in options:
+        matrix = np.asarray(options["sensor_to_display"], dtype=float)
+        if not np.allclose(matrix @ matrix.T, np.eye(3), atol=1e-6) or not np.linalg.det(matrix) > 0:
+            raise document.error(at + ("sensor_to_display",), "must be a 3x3 rotation matrix")
+        options["sensor_to_display"] = matrix
+    return options
+
+
+def _tracker_transform(document: Document, at: tuple[str | int, ...], value: dict[str, Any] | None) -> TrackerTransform:
+    name = ".".join(str(part) for part in at)
+    if value is not None and "rotation_deg" in value and "matrix" in value:
+        raise document.error(at + ("matrix",), "give rotation_deg or matrix, not both")
+    try:
+        return TrackerTransform.from_config(value, where=name)
+    except InputError as error:  # a matrix that is no rotation (the schema checked the shapes)
+        text = str(error)
+        for key in value or {}:
+            if text.startswith(f"{name}.{key}: "):
+                raise document.error(at + (key,), text[len(f"{name}.{key}: "):]) from None
+        raise document.error(at, text.removeprefix(f"{name}: ")) from None
+
+
+def _read_calibration(document: Document, at: tuple[str | int, ...], value: str,
+                      base: Path) -> tuple[np.ndarray, np.ndarray]:
+    """An Ocean Optics calibration: CSV rows ``wavelength_nm,factor`` (``#`` comments)."""
+    path = _relative(value, base)
+    try:
+        text = read_text(path, MAX_TABLE_BYTES)
+        table = np.loadtxt(io.StringIO(text), delimiter=",", ndmin=2, comments="#")
+    except ConfigError as error:
+        raise document.error(at, f"cannot read calibration: {error}") from None
+    except ValueError as error:
+        raise document.error(at, f"cannot read calibration {path}: {error}") from None
+    if table.shape[1] != 2 or table.shape[0] < 2 or not np.all(np.isfinite(table)):
+        raise document.error(at, f"{path}: need rows of wavelength_nm,factor")
+    if np.any(np.diff(table[:, 0]) <= 0) or np.any(table[:, 1] < 0):
+        raise document.error(at, f"{path}: wavelengths must increase and factors be >= 0")
+    return table[:, 0].copy(), table[:, 1].copy()
+
+
+def _read_references(document: Document, at: tuple[str | int, ...], value: str, base: Path) -> dict[str, np.ndarray]:
+    try:
+        return load_reference_spectra(_relative(value, base))
+    except InputError as error:
+        raise document.error(at, f"cannot read reference spectra: {error}") from None
 
 # -- opening -----------------------------------------------------------------------------------------
 

@@ -68,6 +68,9 @@ from typing import Any
 
 import numpy as np
 
+from surfacedisplay.config.errors import ConfigError
+from surfacedisplay.config.limits import MAX_TABLE_BYTES
+from surfacedisplay.config.reader import read_text
 from surfacedisplay.errors import InputError
 
 #: The dark booth.
@@ -232,40 +235,42 @@ def save_reference_spectra(path: str | Path, spectra: Mapping[str, np.ndarray]) 
 def load_reference_spectra(path: str | Path) -> dict[str, np.ndarray]:
     """Read reference spectra written by :func:`save_reference_spectra`.
 
+    The file is read by the one reader (a regular ASCII file of at most
+    :data:`~surfacedisplay.config.limits.MAX_TABLE_BYTES` bytes).
+
     Raises
     ------
-    InputError
-        Naming the file (and line) when it is missing or malformed.
+    ConfigError
+        One line naming the file (and line) when it is missing or malformed.
     """
     from surfacedisplay.spectral import as_spectrum
 
-    path = Path(path)
-    try:
-        lines = [line for line in path.read_text(encoding="ascii").splitlines() if line.strip()]
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{path}: cannot read reference spectra: {error}") from None
-    if len(lines) < 3:
-        raise InputError(f"{path}: reference spectra need a header and at least two rows")
-    header = [field.strip() for field in lines[0].split(",")]
+    shown = str(path)
+    text = read_text(path, MAX_TABLE_BYTES, encoding="ascii")
+    numbered = [(number, line) for number, line in enumerate(text.splitlines(), start=1) if line.strip()]
+    if len(numbered) < 3:
+        raise ConfigError(shown, 0, 0, "", "reference spectra need a header and at least two rows")
+    header_line, header_text = numbered[0]
+    header = [field.strip() for field in header_text.split(",")]
     if header[0] != "wavelength_nm" or len(header) < 2 or len(set(header)) != len(header):
-        raise InputError(f"{path}:1: header must be wavelength_nm,<source>,... with distinct names")
+        raise ConfigError(shown, header_line, 1, "", "header must be wavelength_nm,<source>,... with distinct names")
     rows = []
-    for number, line in enumerate(lines[1:], start=2):
+    for number, line in numbered[1:]:
         fields = line.split(",")
         try:
             values = [float(field) for field in fields]
         except ValueError:
-            raise InputError(f"{path}:{number}: not numbers") from None
+            raise ConfigError(shown, number, 1, "", "not numbers") from None
         if len(values) != len(header):
-            raise InputError(f"{path}:{number}: {len(values)} fields for {len(header)} columns")
+            raise ConfigError(shown, number, 1, "", f"{len(values)} fields for {len(header)} columns")
         rows.append(values)
     table = np.asarray(rows)
     spectra = {}
     for column, name in enumerate(header[1:], start=1):
         try:
-            spectra[name] = as_spectrum(table[:, column], table[:, 0], name=f"{path} column {name}")
+            spectra[name] = as_spectrum(table[:, column], table[:, 0], name=f"column {name}")
         except InputError as error:
-            raise InputError(f"{path}: {error}") from None
+            raise ConfigError(shown, 0, 0, "", str(error)) from None
     return spectra
 
 

@@ -84,32 +84,43 @@ def test_real_drivers_are_made_with_the_configured_ports(tmp_path):
 @pytest.mark.parametrize(
     ("text", "expected"),
     [
-        ("spectrometer:\n  driver: serial: x\n", "hw.yaml:2: not valid YAML: mapping values are not allowed"),
-        ("- a\n- b\n", "hw.yaml:1: a hardware file is a mapping"),
+        ("spectrometer:\n  driver: serial: x\n", "hw.yaml:2:17: YAML syntax error: mapping values are not allowed"),
+        ("- a\n- b\n", "hw.yaml:1:1: expected a mapping, got a list"),
         ("", "empty hardware file"),
-        ("raw_log_dir: logs\n", "names no device"),
-        ("camera:\n  driver: x\n", "hw.yaml:1: camera: unknown section"),
-        ("spectrometer:\n  port: /dev/x\n", "hw.yaml:1: spectrometer: missing 'driver'"),
-        ("head_tracker:\n  driver: trackir\n", "hw.yaml:2: head_tracker.driver: unknown driver 'trackir'"),
-        ("accelerometer:\n  driver: serial\n", "hw.yaml:2: accelerometer.driver: driver 'serial' needs 'port'"),
+        ("raw_log_dir: logs\n", "hw.yaml:1:1: names no device"),
+        ("camera:\n  driver: x\n", "hw.yaml:1:1: camera: unknown key; allowed: spectrometer, head_tracker"),
+        ("head_trackr:\n  driver: x\n", "hw.yaml:1:1: head_trackr: unknown key (did you mean 'head_tracker'?)"),
+        ("spectrometer:\n  port: /dev/x\n", "hw.yaml:2:3: spectrometer: missing required key 'driver'"),
+        ("head_tracker:\n  driver: trackir\n", "hw.yaml:2:11: head_tracker.driver: unknown value 'trackir'"),
+        ("accelerometer:\n  driver: serial\n", "hw.yaml:2:3: accelerometer: missing required key 'port'"),
         (
             "accelerometer:\n  driver: serial\n  port: /dev/a\n  speed: 9600\n",
-            "hw.yaml:4: accelerometer.speed: unknown field",
+            "hw.yaml:4:3: accelerometer.speed: unknown key; allowed: driver, port, baudrate",
         ),
-        ("head_tracker:\n  driver: opentrack\n  port: 70000\n", "hw.yaml:3: head_tracker.port: must be a UDP port"),
-        ("head_tracker:\n  driver: opentrack\n  rate_hz: -5\n", "hw.yaml:3: head_tracker.rate_hz: must be a positive"),
+        (
+            "accelerometer:\n  driver: serial\n  port: /dev/a\n  baudrat: 9600\n",
+            "hw.yaml:4:3: accelerometer.baudrat: unknown key (did you mean 'baudrate'?)",
+        ),
+        ("spectrometer:\n  driver: serial\n  port: ''\n", "hw.yaml:3:9: spectrometer.port: must not be empty"),
+        ("head_tracker:\n  driver: opentrack\n  port: 70000\n", "hw.yaml:3:9: head_tracker.port: 70000 is above the maximum 65535"),
+        ("head_tracker:\n  driver: opentrack\n  rate_hz: -5\n", "hw.yaml:3:12: head_tracker.rate_hz: -5.0 must be greater than 0.0"),
         (
             "head_tracker:\n  driver: opentrack\n  tracker_to_world:\n    translation_m: [1, 2]\n",
-            "hw.yaml:3: head_tracker.tracker_to_world.translation_m: expected 3",
+            "hw.yaml:4:20: head_tracker.tracker_to_world.translation_m: expected a list of 3 finite numbers, got [1, 2]",
+        ),
+        (
+            "head_tracker:\n  driver: opentrack\n  tracker_to_world:\n    matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 2]]\n",
+            "hw.yaml:4:13: head_tracker.tracker_to_world.matrix: not a 3x3 rotation matrix",
         ),
         (
             "spectrometer:\n  driver: ocean_optics\n  calibration: missing.csv\n",
-            "hw.yaml:3: spectrometer.calibration: cannot read calibration",
+            "hw.yaml:3:16: spectrometer.calibration: cannot read calibration: ",
         ),
         (
             "accelerometer:\n  driver: serial\n  port: /dev/a\n  sensor_to_display: [[1, 0, 0], [0, 1, 0], [0, 0, 2]]\n",
-            "hw.yaml:4: accelerometer.sensor_to_display: must be a 3x3 rotation",
+            "hw.yaml:4:22: accelerometer.sensor_to_display: must be a 3x3 rotation",
         ),
+        ("spectrometer: !!python/object:os.system {}\n", "hw.yaml:1:15: tag '!!python/object:os.system' is not allowed"),
     ],
 )
 def test_bad_files_give_one_line_with_file_line_and_field(tmp_path, text, expected):
@@ -122,7 +133,7 @@ def test_bad_files_give_one_line_with_file_line_and_field(tmp_path, text, expect
 
 
 def test_missing_file_is_an_input_error(tmp_path):
-    with pytest.raises(InputError, match="cannot read hardware file"):
+    with pytest.raises(InputError, match="absent.yaml: file not found"):
         load_hardware(tmp_path / "absent.yaml")
 
 
@@ -198,7 +209,7 @@ def test_devices_command_bad_file_is_one_line_exit_2(tmp_path, capsys):
     path = write(tmp_path, "head_tracker:\n  driver: trackir\n")
     assert main(["devices", "--hardware", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "hw.yaml:2: head_tracker.driver: unknown driver 'trackir'" in err[0]
+    assert len(err) == 1 and "hw.yaml:2:11: head_tracker.driver: unknown value 'trackir'" in err[0]
 
 
 def test_devices_command_absent_device_exits_3(tmp_path, capsys):
@@ -230,5 +241,5 @@ def test_devices_command_records_references_for_the_classifier(tmp_path, capsys)
     assert set(devices.references) == {"D65", "A"}
     devices.close()
     bad = write(tmp_path, "spectrometer:\n  driver: serial\n  port: /dev/x\n  references: nope.csv\n", "bad.yaml")
-    with pytest.raises(InputError, match="bad.yaml:4: spectrometer.references: .*cannot read reference spectra"):
+    with pytest.raises(InputError, match="bad.yaml:4:15: spectrometer.references: cannot read reference spectra: .*nope.csv: file not found"):
         load_hardware(bad)

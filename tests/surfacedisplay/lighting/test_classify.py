@@ -178,10 +178,10 @@ def test_reference_file_round_trip_and_errors(tmp_path, references):
     for name in references:
         np.testing.assert_allclose(loaded[name], references[name], rtol=1e-8)
     path.write_text("wavelength_nm,A\n380,1\n385,x\n", encoding="ascii")
-    with pytest.raises(InputError, match="refs.csv:3: not numbers"):
+    with pytest.raises(InputError, match="refs.csv:3:1: not numbers"):
         load_reference_spectra(path)
     path.write_text("nm,A\n380,1\n385,1\n", encoding="ascii")
-    with pytest.raises(InputError, match="refs.csv:1: header"):
+    with pytest.raises(InputError, match="refs.csv:1:1: header"):
         load_reference_spectra(path)
     with pytest.raises(InputError, match="bad source name"):
         save_reference_spectra(path, {"off": references["A"]})
