@@ -51,6 +51,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
+from surfacedisplay.config.limits import REPORT_LIMITS
+from surfacedisplay.config.reader import load_json
 from surfacedisplay.errors import InputError
 
 REQUIRED = ("scene", "mean", "p95", "ms_per_frame")
@@ -350,14 +352,7 @@ def run(args: argparse.Namespace) -> int:
 
     output_paths(args.output)  # a bad -o fails before the work, not after
     path = Path(args.data)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{path}: cannot read ({error})") from None
-    except json.JSONDecodeError as error:
-        raise InputError(f"{path}:{error.lineno}:{error.colno}: not JSON ({error.msg})") from None
+    data = load_json(path, limits=REPORT_LIMITS).data
     panels = analyse(parse_records(data, str(path)), args.metric, args.time, args.combine)
     figure = plot(panels, args.output, args.metric, args.time)
     png, pdf = figure.png, figure.pdf

@@ -33,11 +33,14 @@ and the data it was looked for in.
 
 from __future__ import annotations
 
+import io
 import json
 import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterable, Sequence
 
+from surfacedisplay.config.limits import MAX_DATA_TABLE_BYTES
+from surfacedisplay.config.reader import read_text
 from surfacedisplay.errors import InputError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -89,11 +92,12 @@ def _read(path: Path) -> tuple["pd.DataFrame", str]:
 
     if not path.exists():
         raise InputError(f"{path}: no such file or folder")
-    if path.is_file():
+    if not path.is_dir():
         if path.suffix.lower() != ".csv":
             raise InputError(f"{path}: not a Psych-DS data file (*_data.csv) or a data folder")
+        text = read_text(path, MAX_DATA_TABLE_BYTES)  # regular files only, bounded
         try:
-            table = pd.read_csv(path, dtype={"subject": str, "study": str, "value": str})
+            table = pd.read_csv(io.StringIO(text), dtype={"subject": str, "study": str, "value": str})
         except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as error:
             raise InputError(f"{path}: cannot read as CSV ({' '.join(str(error).split())})") from None
         return table, str(path)

@@ -27,6 +27,7 @@ papers, not measurements. Rendered under the booth's own source.
 
 from __future__ import annotations
 
+import io
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping
@@ -35,6 +36,9 @@ import numpy as np
 
 from stimuli.params import Params
 from stimuli.registry import register
+from surfacedisplay.config.errors import ConfigError
+from surfacedisplay.config.limits import MAX_STIMULUS_IMAGE_BYTES
+from surfacedisplay.config.reader import read_bytes
 
 PAPERS = {"matte_canvas": {"rho_s": 0.01, "alpha": 0.25, "relief": True},
           "glossy_smooth": {"rho_s": 0.06, "alpha": 0.03, "relief": False}}
@@ -67,7 +71,12 @@ def _read_image(p: Params) -> tuple[np.ndarray, str]:
 
         path = Path(matplotlib.cbook.get_sample_data("grace_hopper.jpg", asfileobj=False))
     try:
-        image = np.asarray(matplotlib.image.imread(path), dtype=float)
+        raw = read_bytes(path, MAX_STIMULUS_IMAGE_BYTES)
+    except ConfigError as error:
+        raise p.error("image", f"cannot read {path}: {error.message}") from None
+    try:
+        image = np.asarray(matplotlib.image.imread(io.BytesIO(raw), format=path.suffix.lstrip(".").lower() or None),
+                           dtype=float)
     except (OSError, ValueError, SyntaxError) as error:
         raise p.error("image", f"cannot read {path}: {error}") from None
     if image.ndim == 2:

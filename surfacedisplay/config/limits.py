@@ -46,6 +46,9 @@ REPORT_LIMITS = Limits(max_bytes=64_000_000, max_nodes=8_000_000, max_depth=64)
 #: CSV tables: reference spectra and spectrometer calibrations (81 to a few thousand rows), bytes.
 MAX_TABLE_BYTES = 10_000_000
 
+#: Psych-DS data files given to the analyses (``*_data.csv``; a session of 1000 trials is about 0.5 MB), bytes.
+MAX_DATA_TABLE_BYTES = 256 * 2**20
+
 #: Captured light images (``.npy`` / ``.npz``), bytes: a (3000, 3000, 3) float64 image fits.
 MAX_LIGHT_IMAGE_BYTES = 256 * 2**20
 

@@ -21,7 +21,8 @@ How a file is read
 
 JSON
     JSON is decoded with :func:`json.loads` (duplicate keys, ``NaN`` and
-    ``Infinity`` refused; nesting checked before decoding) and the YAML
+    ``Infinity`` refused; depth and value count checked on the result, and
+    Python's own recursion guard stops a decoder that goes deeper) and the YAML
     composer (:class:`~surfacedisplay.config.nodes.JsonLoader`) is used only
     where positions are needed: to place an error the fast decoder found
     without a position, to place later cross-check errors
@@ -302,11 +303,28 @@ def load_yaml(path: str | Path, spec: Spec, *, limits: Limits = YAML_LIMITS, emp
     return parse_yaml(text, name, spec, limits=limits, empty=empty, base_dir=folder, root=root)
 
 
-_JSON_TOKENS = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{}]', re.DOTALL)
+_JSON_TOKENS = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"|[\[\]{}]')
+
+
+def _size_of(data: Any) -> tuple[int, int]:
+    """``(depth, nodes)`` of decoded JSON: the deepest nesting of lists and objects, and the values in all."""
+    deepest = 0
+    nodes = 0
+    stack = [(data, 1)]
+    while stack:
+        value, depth = stack.pop()
+        nodes += 1
+        if isinstance(value, dict):
+            deepest = max(deepest, depth)
+            stack.extend((item, depth + 1) for item in value.values())
+        elif isinstance(value, list):
+            deepest = max(deepest, depth)
+            stack.extend((item, depth + 1) for item in value)
+    return deepest, nodes
 
 
 def _check_json_depth(text: str, shown: str, limits: Limits) -> None:
-    """Refuse JSON nested deeper than ``limits.max_depth`` (before :func:`json.loads` could recurse)."""
+    """Refuse JSON nested deeper than ``limits.max_depth``, at the bracket that goes too deep."""
     depth = 0
     for token in _JSON_TOKENS.finditer(text):
         symbol = token.group()
@@ -381,15 +399,21 @@ def parse_json(text: str, shown: str, spec: Spec | None = None, *, limits: Limit
         raise ConfigError(shown, 0, 0, "", f"file is larger than {limits.max_bytes} bytes")
     if not text.strip():
         raise ConfigError(shown, 1, 1, "", empty)
-    _check_json_depth(text, shown, limits)
     try:
         data = json.loads(text, object_pairs_hook=_unique_pairs, parse_constant=_no_constant)
     except json.JSONDecodeError as error:
         raise ConfigError(shown, error.lineno, error.colno, "", f"JSON syntax error: {error.msg}") from None
     except (_NotStrictJson, ValueError) as error:  # ValueError: an integer with more digits than Python converts
         raise _placed(text, shown, limits, str(error)) from None
-    except RecursionError:  # a guard only: _check_json_depth stops first
+    except RecursionError:  # deeper than Python's recursion limit: far over any max_depth
+        _check_json_depth(text, shown, limits)
         raise ConfigError(shown, 0, 0, "", "nested too deeply") from None
+    depth, nodes = _size_of(data)
+    if depth > limits.max_depth:
+        _check_json_depth(text, shown, limits)
+        raise ConfigError(shown, 0, 0, "", f"nested too deeply (more than {limits.max_depth} levels)")
+    if nodes > limits.max_nodes:
+        raise ConfigError(shown, 0, 0, "", f"more than {limits.max_nodes} values")
     document = Document(shown, text, data, limits=limits)
     if spec is not None:
         document.data = _checked(spec, document.at(()))

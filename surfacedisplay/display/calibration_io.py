@@ -15,8 +15,10 @@ Layout (``version`` 1)::
 
 Writing is atomic: the JSON goes to a temporary file next to the target,
 is flushed to disk and then renamed over it, so an interrupted run never
-leaves a half-written calibration. Reading checks the format and version and
-names the file and field of any problem.
+leaves a half-written calibration. Reading goes through the one reader
+(bounded, regular files only, strict JSON) and checks the format and
+version; every problem is one line naming the file and, for JSON and format
+problems, the line, column and field.
 """
 
 from __future__ import annotations
@@ -28,9 +30,10 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from surfacedisplay.config.limits import CALIBRATION_LIMITS
+from surfacedisplay.config.reader import load_json
 from surfacedisplay.display.measurements import MeasurementSet
 from surfacedisplay.display.model import DisplayModel
-from surfacedisplay.errors import InputError
 
 FORMAT_NAME = "surfacedisplay-calibration"
 FORMAT_VERSION = 1
@@ -103,39 +106,38 @@ def write_calibration(path: str | Path, calibration: Calibration) -> Path:
 def read_calibration(path: str | Path) -> Calibration:
     """Read and check a calibration file.
 
+    The file is read by the one reader (:func:`surfacedisplay.config.reader.load_json`:
+    a regular file of at most
+    :data:`~surfacedisplay.config.limits.CALIBRATION_LIMITS` bytes, strict JSON).
+
     Raises
     ------
-    InputError
-        Naming the file (and line for JSON syntax errors, field otherwise).
+    surfacedisplay.config.errors.ConfigError
+        One line naming the file (and the line, column and field of a JSON
+        or format problem; the field of a model or measurement problem).
     """
     source = Path(path)
-    try:
-        text = source.read_text(encoding="utf-8")
-    except OSError as error:
-        raise InputError(f"{source}: cannot read calibration ({error.strerror or error})") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise InputError(f"{source}:{error.lineno}: invalid JSON ({error.msg})") from None
+    document = load_json(source, limits=CALIBRATION_LIMITS, empty="the calibration file is empty")
+    data = document.data
     if not isinstance(data, dict):
-        raise InputError(f"{source}: a calibration is a JSON object")
+        raise document.error((), "a calibration is a JSON object")
     if data.get("format") != FORMAT_NAME:
-        raise InputError(f"{source}: field format: expected {FORMAT_NAME!r}, got {data.get('format')!r}")
+        raise document.error(("format",), f"expected {FORMAT_NAME!r}, got {data.get('format')!r}")
     version = data.get("version")
     if version != FORMAT_VERSION:
-        raise InputError(f"{source}: field version: {version!r} is not supported (this reader knows {FORMAT_VERSION})")
+        raise document.error(("version",), f"{version!r} is not supported (this reader knows {FORMAT_VERSION})")
     for name in ("model", "measurements", "instrument"):
         if name not in data:
-            raise InputError(f"{source}: missing field {name!r}")
+            raise document.error((), f"missing field {name!r}")
+    for name in ("instrument", "accuracy", "settings"):
+        if not isinstance(data.get(name, {}), dict):
+            raise document.error((name,), "expected an object")
     model = DisplayModel.from_dict(data["model"], where=f"{source}: model")
     measurements = MeasurementSet.from_dict(data["measurements"], where=f"{source}: measurements")
-    instrument = data["instrument"]
-    if not isinstance(instrument, dict):
-        raise InputError(f"{source}: field instrument: expected an object")
     return Calibration(
         model=model,
         measurements=measurements,
-        instrument=instrument,
+        instrument=data["instrument"],
         created_utc=str(data.get("created_utc", "")),
         accuracy=dict(data.get("accuracy", {})),
         settings=dict(data.get("settings", {})),

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from surfacedisplay.config.arrays import read_npy, read_npz
+from surfacedisplay.config.limits import MAX_LIGHT_IMAGE_BYTES
 from surfacedisplay.errors import InputError
 from surfacedisplay.geometry.rayplane import LightPlane
 
@@ -224,25 +226,27 @@ def load_luminance_image(path: str | Path, cd_m2_per_unit: float = 1.0) -> np.nd
     cd_m2_per_unit
         Calibration: cd/m² per stored unit.
 
+    The file is read by the one reader (a regular file of at most
+    :data:`~surfacedisplay.config.limits.MAX_LIGHT_IMAGE_BYTES` bytes, no pickles).
+
     Returns
     -------
     numpy.ndarray
         (H, W) luminance, cd/m².
     """
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{path}: no such light image")
+    if path.suffix == ".npz":
+        arrays = read_npz(path, MAX_LIGHT_IMAGE_BYTES)
+        if "luminance" not in arrays:
+            raise InputError(f"{path}: expected an array named 'luminance'")
+        stored = arrays["luminance"]
+    elif path.suffix == ".npy":
+        stored = read_npy(path, MAX_LIGHT_IMAGE_BYTES)
+    else:
+        raise InputError(f"{path}: light images must be .npy or .npz")
     try:
-        if path.suffix == ".npz":
-            with np.load(path) as data:
-                if "luminance" not in data:
-                    raise InputError(f"{path}: expected an array named 'luminance'")
-                image = np.asarray(data["luminance"], dtype=float)
-        elif path.suffix == ".npy":
-            image = np.asarray(np.load(path), dtype=float)
-        else:
-            raise InputError(f"{path}: light images must be .npy or .npz")
-    except (ValueError, OSError) as error:
+        image = np.asarray(stored, dtype=float)
+    except (TypeError, ValueError) as error:
         raise InputError(f"{path}: cannot read light image ({error})") from None
     if image.ndim == 3 and image.shape[2] == 3:
         image = image @ np.array(RGB_LUMINANCE_WEIGHTS)

@@ -35,6 +35,8 @@ from typing import Any
 
 import numpy as np
 
+from surfacedisplay.config.arrays import read_npz
+from surfacedisplay.config.limits import MAX_BASIS_BYTES
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral.grid import N_WAVELENGTHS, as_spectrum
 
@@ -211,19 +213,20 @@ class ChannelBasis:
     def load(cls, path: str | Path) -> "ChannelBasis":
         """Read a basis written by :meth:`save`.
 
+        The file is read by the one reader (a regular file of at most
+        :data:`~surfacedisplay.config.limits.MAX_BASIS_BYTES` bytes, no pickles).
+
         Raises
         ------
         InputError
-            When the file is missing, not a basis file, or inconsistent.
+            When the file is missing, not a basis file, or inconsistent (one line).
         """
         path = Path(path)
-        if not path.is_file():
-            raise InputError(f"{path}: no such channel-basis file")
+        stored = read_npz(path, MAX_BASIS_BYTES)
         try:
-            with np.load(path, allow_pickle=False) as data:
-                arrays = {key: data[key] for key in ("reflectance_functions", "illuminant_functions", "matrix")}
-                metadata = json.loads(str(data["metadata"]))
-        except (OSError, ValueError, KeyError) as error:
+            arrays = {key: stored[key] for key in ("reflectance_functions", "illuminant_functions", "matrix")}
+            metadata = json.loads(str(stored["metadata"]))
+        except (ValueError, KeyError) as error:
             raise InputError(f"{path}: not a channel-basis file ({error})") from None
         version = metadata.pop("format_version", None)
         if version != _FORMAT_VERSION:

@@ -106,7 +106,7 @@ def test_script_writes_fronts(tmp_path, capsys):
     assert (tmp_path / "out" / "acc.pdf").exists() and "| # | setting |" in (tmp_path / "out" / "acc.md").read_text()
     bench.write_text("[")
     assert main([str(bench), "-o", str(tmp_path / "x.png")]) == 2
-    assert "not JSON" in capsys.readouterr().err
+    assert "JSON syntax error" in capsys.readouterr().err
 
 
 def bench_rows():

@@ -87,7 +87,7 @@ def test_only_one_report_and_bad_reports(reports, tmp_path):
         table1_rows(None, None)
     bad = tmp_path / "bad.json"
     bad.write_text("{\n  \"results\": [1, 2\n")
-    with pytest.raises(InputError, match=r"bad.json:3:1: not JSON"):
+    with pytest.raises(InputError, match=r"bad.json:3:1: JSON syntax error"):
         read_report(bad)
     bad.write_text(json.dumps({"results": [{"chart": "x", "illuminant": "A", "n": 1, "mean": 1}]}))
     with pytest.raises(InputError, match=r"results\[0\] has no field 'std'"):
@@ -95,7 +95,7 @@ def test_only_one_report_and_bad_reports(reports, tmp_path):
     bad.write_text(json.dumps({"numbers": []}))
     with pytest.raises(InputError, match="not a validation report"):
         read_report(bad)
-    with pytest.raises(InputError, match="no such file"):
+    with pytest.raises(InputError, match="missing.json: file not found"):
         read_report(tmp_path / "missing.json")
 
 

@@ -100,10 +100,10 @@ def test_calibration_file_round_trip_and_errors(tmp_path, fitted, small_set):
     assert again.accuracy["verification_on_axis"]["n"] == 20
     text = path.read_text()
     (tmp_path / "bad.json").write_text(text.replace('"version": 1', '"version": 99'))
-    with pytest.raises(InputError, match="bad.json: field version"):
+    with pytest.raises(InputError, match=r"bad.json:3:13: version: 99 is not supported"):
         read_calibration(tmp_path / "bad.json")
     (tmp_path / "broken.json").write_text('{\n "format": "surfacedisplay-calibration",\n oops\n}')
-    with pytest.raises(InputError, match=r"broken.json:3: invalid JSON"):
+    with pytest.raises(InputError, match=r"broken.json:3:2: JSON syntax error"):
         read_calibration(tmp_path / "broken.json")
     (tmp_path / "lut.json").write_text(text.replace('"lut_size": 2048', '"lut_size": 256'))
     with pytest.raises(InputError, match="lut.json: model: field lut_size"):

@@ -75,5 +75,5 @@ def test_load_captured_image(tmp_path, booth):
     np.save(tmp_path / "bad.npy", -np.ones((2, 2)))
     with pytest.raises(InputError, match="bad.npy"):
         load_luminance_image(tmp_path / "bad.npy")
-    with pytest.raises(InputError, match="no such"):
+    with pytest.raises(InputError, match="missing.npy: file not found"):
         load_luminance_image(tmp_path / "missing.npy")

@@ -102,7 +102,7 @@ def test_save_load_round_trip(tmp_path, basis6):
 
 
 def test_load_refuses_missing_and_foreign_files(tmp_path):
-    with pytest.raises(InputError, match="no such channel-basis file"):
+    with pytest.raises(InputError, match="absent.npz: file not found"):
         ChannelBasis.load(tmp_path / "absent.npz")
     foreign = tmp_path / "foreign.npz"
     np.savez(foreign, something=np.ones(3))
