@@ -152,8 +152,8 @@ class ConfigLoader(yaml.SafeLoader):
     """
 
     def __init__(self, stream: str, limits: Limits = YAML_LIMITS) -> None:
-        super().__init__(stream)
         self.limits = limits
+        super().__init__(stream)
         self._depth = 0
         self._nodes = 0
         self._expanded: dict[int, int] = {}  # id(node) -> nodes it stands for with its aliases expanded
@@ -193,6 +193,17 @@ class ConfigLoader(yaml.SafeLoader):
 
     def check_event_allowed(self, event: yaml.Event) -> None:
         """Refuse an event this kind of document may not hold (nothing, for YAML)."""
+
+    def fetch_flow_collection_start(self, TokenClass: type) -> None:  # noqa: N803 - PyYAML's name
+        """Refuse a ``[`` or ``{`` deeper than the limit as the scanner meets it.
+
+        The scanner looks up to 1024 characters ahead for a possible key at
+        every flow level, so ``[[[[...`` costs time quadratic in its depth
+        before any node is composed; stopping here keeps that bounded.
+        """
+        if self.flow_level >= self.limits.max_depth:
+            raise _Refused(self.get_mark(), f"nested too deeply (more than {self.limits.max_depth} levels)")
+        super().fetch_flow_collection_start(TokenClass)
 
 
 ConfigLoader.yaml_implicit_resolvers = {
