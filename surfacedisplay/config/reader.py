@@ -284,7 +284,7 @@ def load_yaml(path: str | Path, spec: Spec, *, limits: Limits = YAML_LIMITS, emp
     paths_inside_project
         Resolve relative paths against the file's folder and keep them inside
         its project folder (:func:`~surfacedisplay.config.paths.project_root`);
-        otherwise they resolve against the file's folder with no such bound.
+        otherwise they resolve against the file's folder and may not leave it.
 
     Returns
     -------
