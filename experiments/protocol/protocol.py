@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from experiments import tasks
 from experiments.protocol import loader
 from experiments.protocol.model import Design, Metadata, ProcedureSpec, ResponseSpec
 
@@ -59,10 +60,8 @@ class Protocol:
         """Validate protocol text, paths resolving against ``base_dir`` (see :func:`loads_protocol`)."""
         return cls(**loader.parse_fields(text, file, base_dir))
 
-    def task(self):
+    def task(self) -> tasks.Task:
         """A new :class:`~experiments.tasks.base.Task` for this protocol."""
-        from experiments import tasks
-
         return tasks.get(self.task_name)(self.task_parameters)
 
     @property
