@@ -309,17 +309,16 @@ _JSON_TOKENS = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"|[\[\]{}]')
 def _size_of(data: Any) -> tuple[int, int]:
     """``(depth, nodes)`` of decoded JSON: the deepest nesting of lists and objects, and the values in all."""
     deepest = 0
-    nodes = 0
-    stack = [(data, 1)]
+    nodes = 1
+    stack = [(data, 1)] if type(data) in (dict, list) else []
     while stack:
         value, depth = stack.pop()
-        nodes += 1
-        if isinstance(value, dict):
-            deepest = max(deepest, depth)
-            stack.extend((item, depth + 1) for item in value.values())
-        elif isinstance(value, list):
-            deepest = max(deepest, depth)
-            stack.extend((item, depth + 1) for item in value)
+        deepest = max(deepest, depth)
+        items = value.values() if type(value) is dict else value
+        nodes += len(items)
+        inner = [item for item in items if type(item) is dict or type(item) is list]
+        if inner:
+            stack.extend([(item, depth + 1) for item in inner])
     return deepest, nodes
 
 
@@ -342,11 +341,13 @@ class _NotStrictJson(ValueError):
 
 
 def _unique_pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    result = {}
-    for key, value in pairs:
-        if key in result:
-            raise _NotStrictJson(f"duplicate key {key!r}")
-        result[key] = value
+    result = dict(pairs)
+    if len(result) != len(pairs):
+        seen: set[str] = set()
+        for key, _ in pairs:
+            if key in seen:
+                raise _NotStrictJson(f"duplicate key {key!r}")
+            seen.add(key)
     return result
 
 
