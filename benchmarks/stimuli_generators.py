@@ -35,9 +35,9 @@ def _median_ms(build, repeats: int) -> float:
 
 def measure(repeats: int) -> list[tuple[str, float, float | None]]:
     """``(case, cold ms, warm ms)`` rows."""
-    from stimuli import registry
+    from stimuli.registry import GENERATORS
 
-    patch = registry.get("patch_array")
+    patch = GENERATORS.get("patch_array")
     base = {"texel_mm": 2, "background_reflectance": 0.9, "patch_mm": 12, "gap_mm": 4, "margin_mm": 8,
             "canvas_pitch_mm": 4, "relief_mm": 0.4, "spacing_uv": 0.006, "cursor": 12}
     rows = []
@@ -52,7 +52,7 @@ def measure(repeats: int) -> list[tuple[str, float, float | None]]:
 
         warm(0)
         rows.append((f"patch_array ({texture})", _median_ms(cold, repeats), _median_ms(warm, repeats)))
-    gloss = registry.get("gloss_samples")
+    gloss = GENERATORS.get("gloss_samples")
 
     def gloss_cold(index: int) -> None:
         gloss({"test_gloss_units": 21.0 + 1.37 * index, "reference_gloss_units": 41.0 + 0.53 * index,
@@ -65,7 +65,7 @@ def measure(repeats: int) -> list[tuple[str, float, float | None]]:
     rows.append(("gloss_samples (pair)", _median_ms(gloss_cold, repeats), _median_ms(gloss_warm, repeats)))
     for name, params in (("colorchecker", {"texel_mm": 4}), ("metamer_pair", {"texel_mm": 2}),
                          ("impasto", {"texel_mm": 2}), ("print", {"texel_mm": 2})):
-        generator = registry.get(name)
+        generator = GENERATORS.get(name)
         started = time.perf_counter()
         generator(params)
         first = 1e3 * (time.perf_counter() - started)

@@ -24,7 +24,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from stimuli.params import Params
-from stimuli.registry import register
+from stimuli.registry import GENERATORS
 
 #: The card, millimetres (11 × 8.5 inches).
 CHART_SIZE_MM = (279.4, 215.9)
@@ -48,7 +48,7 @@ SCHEMA = {
 }
 
 
-@register("colorchecker", schema=SCHEMA)
+@GENERATORS.register("colorchecker", schema=SCHEMA)
 def colorchecker(params: Mapping[str, Any]):
     """The 24-patch ColorChecker at 279 × 216 mm from spectral data (see the module docstring).
 

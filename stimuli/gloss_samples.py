@@ -39,7 +39,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from stimuli.params import Params
-from stimuli.registry import register
+from stimuli.registry import GENERATORS
 
 #: Fresnel reflectance of a binder of n = 1.5 at 60° (the default ρ_s; see the module docstring).
 DEFAULT_RHO_S = 0.089
@@ -104,7 +104,7 @@ def _gloss_list(p: Params) -> tuple[list[float], int | None]:
     raise p.error("gloss_units", "give gloss_units, or test_gloss_units with reference_gloss_units")
 
 
-@register("gloss_samples", schema=SCHEMA)
+@GENERATORS.register("gloss_samples", schema=SCHEMA)
 def gloss_samples(params: Mapping[str, Any]):
     """Flat grey Ward–Dür samples side by side, each read as its gloss at 60° (see the module docstring).
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from stimuli.params import Params
-from stimuli.registry import register
+from stimuli.registry import GENERATORS
 
 SCHEMA = {
     "type": "object",
@@ -31,7 +31,7 @@ SCHEMA = {
 }
 
 
-@register("impasto", schema=SCHEMA)
+@GENERATORS.register("impasto", schema=SCHEMA)
 def impasto(params: Mapping[str, Any]):
     """Brush strokes with their own paint, gloss and relief on a matte canvas (see the module docstring).
 

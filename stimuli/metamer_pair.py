@@ -16,7 +16,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from stimuli.params import Params
-from stimuli.registry import register
+from stimuli.registry import GENERATORS
 
 SCHEMA = {
     "type": "object",
@@ -46,7 +46,7 @@ def _pair(base_reflectance: float, match: str, mismatch: str, target_delta_e: fl
     return pair
 
 
-@register("metamer_pair", schema=SCHEMA)
+@GENERATORS.register("metamer_pair", schema=SCHEMA)
 def metamer_pair(params: Mapping[str, Any]):
     """Two patches side by side, metamers under ``match`` (default A), different under ``mismatch`` (D65).
 

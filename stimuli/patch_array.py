@@ -42,7 +42,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from stimuli.params import Params
-from stimuli.registry import register
+from stimuli.registry import GENERATORS
 from stimuli.textures import RELIEF_KINDS
 
 _UV = {"type": "array", "items": {"type": "number", "minimum": 0.0, "maximum": 0.7}, "minItems": 2, "maxItems": 2}
@@ -196,7 +196,7 @@ def _index_map(positions, cursor: int, rows: int, cols: int, patch_m: float, gap
     return index
 
 
-@register("patch_array", schema=SCHEMA)
+@GENERATORS.register("patch_array", schema=SCHEMA)
 def patch_array(params: Mapping[str, Any]):
     """Patches of given rendered u′v′ on a white background (see the module docstring).
 

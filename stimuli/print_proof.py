@@ -34,7 +34,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from stimuli.params import Params
-from stimuli.registry import register
+from stimuli.registry import GENERATORS
 
 PAPERS = {"matte_canvas": {"rho_s": 0.01, "alpha": 0.25, "relief": True},
           "glossy_smooth": {"rho_s": 0.06, "alpha": 0.03, "relief": False}}
@@ -142,7 +142,7 @@ def _separation(image: str | None, width_mm: float, texel_mm: float, colours: in
     return inks, index, name
 
 
-@register("print", schema=SCHEMA)
+@GENERATORS.register("print", schema=SCHEMA)
 def print_proof(params: Mapping[str, Any]):
     """A photograph printed on matte/canvas or glossy/smooth paper (see the module docstring).
 

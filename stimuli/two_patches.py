@@ -11,7 +11,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from stimuli.registry import register
+from stimuli.registry import GENERATORS
 from stimuli.uniform_patch import SCHEMA as _PATCH_SCHEMA
 from stimuli.uniform_patch import uniform_patch
 
@@ -28,7 +28,7 @@ SCHEMA = {
 }
 
 
-@register("two_patches", schema=SCHEMA)
+@GENERATORS.register("two_patches", schema=SCHEMA)
 def two_patches(params: Mapping[str, Any]):
     """Two uniform patches side by side; the ``target`` one has ``rho_d + delta_rho_d``.
 

@@ -6,7 +6,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from stimuli.registry import register
+from stimuli.registry import GENERATORS
 
 _CHANNEL_VALUES = {
     "anyOf": [
@@ -42,7 +42,7 @@ def _channels(value: Any, channels: int) -> np.ndarray:
     return values
 
 
-@register("uniform_patch", schema=SCHEMA)
+@GENERATORS.register("uniform_patch", schema=SCHEMA)
 def uniform_patch(params: Mapping[str, Any]):
     """A uniform patch: the same diffuse/specular reflectance and roughness on every texel.
 

@@ -80,14 +80,14 @@ def _recheck(top: Where, path: tuple, spec) -> Any:
 
 def build(data: dict[str, Any], text: str, file: str, top: Where) -> model.Protocol:
     """Cross-check the structurally valid data and build the typed protocol."""
-    from experiments import tasks
-    from stimuli import registry
+    from experiments.tasks import TASKS
+    from stimuli.registry import GENERATORS
 
     design = model.build_design(data["design"], top)
 
     task_spot = top.at(("task", "name"))
     try:
-        task_cls = tasks.get(data["task"]["name"])
+        task_cls = TASKS.get(data["task"]["name"])
     except InputError as error:
         raise task_spot.error(str(error)) from None
     task_parameters = _recheck(top, ("task", "parameters"), task_cls.parameters_spec)
@@ -98,15 +98,15 @@ def build(data: dict[str, Any], text: str, file: str, top: Where) -> model.Proto
 
     generator_spot = top.at(("stimulus", "generator"))
     try:
-        generator = registry.get(data["stimulus"]["generator"])
+        generator = GENERATORS.entry(data["stimulus"]["generator"])
     except InputError as error:
         raise generator_spot.error(str(error)) from None
     stimulus_parameters = data["stimulus"]["parameters"]
     if not isinstance(stimulus_parameters, dict):
         raise top.at(("stimulus", "parameters")).error("expected a mapping of generator parameters")
     accepted: set[str] | None = None
-    if generator.schema is not None:
-        schema = dict(generator.schema)
+    if generator.meta.get("schema") is not None:
+        schema = dict(generator.meta["schema"])
         schema.pop("required", None)
         checked = _recheck(top, ("stimulus", "parameters"), from_json_schema(schema))
         stimulus_parameters = checked if checked is not None else stimulus_parameters

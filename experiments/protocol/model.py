@@ -150,9 +150,9 @@ class Protocol:
 
     def task(self):
         """A new :class:`~experiments.tasks.base.Task` for this protocol."""
-        from experiments import tasks
+        from experiments.tasks import TASKS
 
-        return tasks.get(self.task_name)(self.task_parameters)
+        return TASKS.get(self.task_name)(self.task_parameters)
 
     @property
     def uses_procedures(self) -> bool:

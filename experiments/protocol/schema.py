@@ -220,8 +220,8 @@ PROTOCOL = Obj(
 
 def json_schema() -> dict[str, Any]:
     """The JSON Schema of protocol files, task and generator parameters included."""
-    from experiments import tasks
-    from stimuli import registry
+    from experiments.tasks import TASKS
+    from stimuli.registry import GENERATORS
 
     schema = PROTOCOL.json_schema()
     schema = {
@@ -231,21 +231,21 @@ def json_schema() -> dict[str, Any]:
         **schema,
     }
     task_props = schema["properties"]["task"]
-    task_props["properties"]["name"]["enum"] = tasks.names()
+    task_props["properties"]["name"]["enum"] = TASKS.enum()
     task_props["allOf"] = [
         {"if": {"properties": {"name": {"const": name}}},
-         "then": {"properties": {"parameters": tasks.get(name).parameters_spec.json_schema()}}}
-        for name in tasks.names()
+         "then": {"properties": {"parameters": task_cls.parameters_spec.json_schema()}}}
+        for name, task_cls in TASKS.items()
     ]
     procedure_variants = schema["properties"]["procedures"]["items"]["oneOf"]
     for variant in procedure_variants:
         if "function" in variant["properties"]:
             variant["properties"]["function"]["enum"] = psychometric.names()
     stim_props = schema["properties"]["stimulus"]
-    stim_props["properties"]["generator"]["enum"] = registry.names()
+    stim_props["properties"]["generator"]["enum"] = GENERATORS.enum()
     stim_props["allOf"] = [
-        {"if": {"properties": {"generator": {"const": name}}},
-         "then": {"properties": {"parameters": dict(registry.get(name).schema or {"type": "object"})}}}
-        for name in registry.names()
+        {"if": {"properties": {"generator": {"const": entry.name}}},
+         "then": {"properties": {"parameters": dict(entry.meta.get("schema") or {"type": "object"})}}}
+        for entry in GENERATORS.entries()
     ]
     return schema

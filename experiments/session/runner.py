@@ -216,7 +216,7 @@ class _Runner:
 
     def __init__(self, protocol: Protocol, engine: Engine, store: SessionStore, session_id: int,
                  presenter: Presenter, responder: ResponseSource, seed: int, progress: Progress) -> None:
-        from stimuli import registry
+        from stimuli.registry import GENERATORS
 
         self.protocol = protocol
         self.engine = engine
@@ -227,7 +227,7 @@ class _Runner:
         self.seed = seed
         self.progress = progress
         self.task = protocol.task()
-        self.generator = registry.get(protocol.generator)
+        self.generator = GENERATORS.get(protocol.generator)
         self.base_stimulus = {**protocol.stimulus_parameters,
                               **{k: str(v) for k, v in protocol.stimulus_files.items()}}
         self.keys = protocol.response.keys

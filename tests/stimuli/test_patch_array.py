@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stimuli import registry
+from stimuli.registry import GENERATORS
 from stimuli.colorimetry import channel_xyz, illuminant_uv, reflectance_xyz, xyz_to_uv
 from stimuli.maps import StimulusMaps
 from stimuli.patch_array import lattice_offsets, lattice_uv, layout_positions, move_cursor
@@ -16,7 +16,7 @@ CENTRE = [0.24, 0.51]
 
 def build(**params):
     base = {"center_uv": CENTRE, "spacing_uv": 0.008, "texel_mm": 2.0}
-    return registry.get("patch_array")({**base, **params})
+    return GENERATORS.get("patch_array")({**base, **params})
 
 
 def test_default_layout_is_a_5x5_grid_without_corners():

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from experiments import tasks
+from experiments.tasks import TASKS, Task, register
 from experiments.protocol import ConfigError
 from surfacedisplay.config.nodes import Shared, Where, compose
 from experiments.tasks.base import Continue, Done, TrialContext
@@ -22,13 +22,24 @@ def context(level=None, condition=None, index=0):
 
 
 def test_registry_lists_and_suggests():
-    assert {"forced_choice", "rating", "adjustment"} <= set(tasks.names())
+    assert {"forced_choice", "rating", "adjustment"} <= set(TASKS.names())
     with pytest.raises(InputError, match="did you mean 'rating'"):
-        tasks.get("ratin")
+        TASKS.get("ratin")
+    assert TASKS.get("rating").name == "rating"
+    assert TASKS.entry("adjustment").description
+
+
+def test_a_second_task_under_a_taken_name_is_refused():
+    class Other(Task):
+        """Not a real task."""
+
+    with pytest.raises(InputError, match="task 'rating' is already registered by experiments.tasks.rating"):
+        register("rating")(Other)
+    assert Other.name == "" and TASKS.get("rating") is not Other
 
 
 def test_forced_choice_scores_the_target_position():
-    cls = tasks.get("forced_choice")
+    cls = TASKS.get("forced_choice")
     task = cls(parameters(cls, "choices: [a, b, c]\n"))
     state = task.start(context(level=0.3), np.random.default_rng(1))
     target = state.truth["target"]
@@ -41,7 +52,7 @@ def test_forced_choice_scores_the_target_position():
 
 
 def test_forced_choice_observer_follows_its_psychometric_function():
-    cls = tasks.get("forced_choice")
+    cls = TASKS.get("forced_choice")
     task = cls(parameters(cls, "{}"))
     observer = {"function": "weibull", "parameters": {"threshold": 0.1, "slope": 3.0}}
     rng = np.random.default_rng(0)
@@ -56,7 +67,7 @@ def test_forced_choice_observer_follows_its_psychometric_function():
 
 
 def test_rating_maps_actions_to_values_and_observer_tracks_the_factor():
-    cls = tasks.get("rating")
+    cls = TASKS.get("rating")
     task = cls(parameters(cls, "values: {low: 1, mid: 2, high: 3}\n"))
     state = task.start(context(condition={"gloss": 0.2}), np.random.default_rng(0))
     assert task.respond(state, "high").outcome.value == 3.0
@@ -68,7 +79,7 @@ def test_rating_maps_actions_to_values_and_observer_tracks_the_factor():
 
 
 def test_adjustment_moves_clamps_and_selects():
-    cls = tasks.get("adjustment")
+    cls = TASKS.get("adjustment")
     spec = ("axes:\n  - {parameter: u, start: 0.95, step: 0.1, min: 0.0, max: 1.0, increase: right, decrease: left}\n"
             "  - {parameter: v, start_range: [0.2, 0.4], step: 0.05, min: 0.0, max: 1.0, increase: up, decrease: down}\n"
             "select: select\n")
@@ -95,4 +106,4 @@ def test_adjustment_moves_clamps_and_selects():
 )
 def test_adjustment_parameter_errors(text, message):
     with pytest.raises(ConfigError, match=message):
-        parameters(tasks.get("adjustment"), text)
+        parameters(TASKS.get("adjustment"), text)
