@@ -8,14 +8,11 @@ Every module in :mod:`experiments.commands` is one subcommand with a
 from __future__ import annotations
 
 import argparse
-import importlib
-import pkgutil
+
+from surfacedisplay.registry import import_modules
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Register the experiment engine's subcommands."""
-    from experiments import commands
-
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
-        if not info.name.startswith("_"):
-            importlib.import_module(f"experiments.commands.{info.name}").register(subparsers)
+    for module in import_modules("experiments.commands"):
+        module.register(subparsers)

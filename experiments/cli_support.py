@@ -27,7 +27,7 @@ def build_devices(protocol: Any, args: argparse.Namespace) -> tuple[Any, Any, st
     from experiments.session.hardware import load_hardware
 
     hardware = load_hardware(args.hardware)
-    presenter = PRESENTERS.create(hardware.presenter_kind, hardware.presenter_settings)
+    presenter = PRESENTERS.get(hardware.presenter_kind)(hardware.presenter_settings)
     try:
         device = dict(hardware.response)
         kind = device.pop("device")

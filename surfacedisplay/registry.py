@@ -27,7 +27,7 @@ import re
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
-from types import BuiltinFunctionType, FunctionType, MappingProxyType, MethodType
+from types import BuiltinFunctionType, FunctionType, MappingProxyType, MethodType, ModuleType
 from typing import Any, Generic, TypeVar, overload
 
 from surfacedisplay.config.suggest import did_you_mean
@@ -66,12 +66,40 @@ class Entry(Generic[T]):
     origin: str = ""
 
 
-def _first_doc_line(obj: object) -> str:
-    """The first line of the docstring of a function or class (instances have their class's: skipped)."""
+def first_doc_line(obj: object) -> str:
+    """The first line of the docstring of a function, method or class; ``""`` for anything else.
+
+    Instances are skipped: their ``__doc__`` is their class's, which does not describe them.
+
+    Examples
+    --------
+    >>> first_doc_line(first_doc_line)
+    'The first line of the docstring of a function, method or class; ``""`` for anything else.'
+    >>> first_doc_line(4)
+    ''
+    """
     if not isinstance(obj, (type, FunctionType, MethodType, BuiltinFunctionType)):
         return ""
     lines = (obj.__doc__ or "").strip().splitlines()
     return lines[0].strip() if lines else ""
+
+
+def import_modules(package: str) -> list[ModuleType]:
+    """Import every public module of ``package`` (names not starting with ``_``), in name order.
+
+    Parameters
+    ----------
+    package
+        Dotted name of the package.
+
+    Returns
+    -------
+    list of module
+        The imported modules (their decorators have run).
+    """
+    path = importlib.import_module(package).__path__
+    return [importlib.import_module(f"{package}.{info.name}")
+            for info in sorted(pkgutil.iter_modules(path), key=lambda m: m.name) if not info.name.startswith("_")]
 
 
 def _origin(obj: object) -> str:
@@ -79,7 +107,7 @@ def _origin(obj: object) -> str:
     qualname = getattr(obj, "__qualname__", None)
     if module and qualname:
         return f"{module}.{qualname}"
-    return f"a {type(obj).__name__} object"
+    return f"a {type(obj).__qualname__}"
 
 
 class Registry(Generic[T]):
@@ -172,9 +200,9 @@ class Registry(Generic[T]):
              origin: str) -> None:
         existing = self._entries.get(name)
         if existing is not None and existing.obj is not obj and not replace:
-            raise InputError(f"{self.kind} {name!r} is already registered by {existing.origin}; "
-                             f"register with replace=True to replace it")
-        text = _first_doc_line(obj) if description is None else description
+            raise InputError(f"{self.kind} {name!r} is already registered ({existing.origin}); "
+                             f"pass replace=True to replace it")
+        text = first_doc_line(obj) if description is None else description
         self._entries[name] = Entry(name, obj, text, MappingProxyType(dict(meta)), origin)
 
     def _load(self) -> None:
@@ -184,10 +212,7 @@ class Registry(Generic[T]):
         self._loaded = True  # before importing: a module may look names up while it registers
         try:
             if self.package is not None:
-                package = importlib.import_module(self.package)
-                for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda m: m.name):
-                    if not info.name.startswith("_"):
-                        importlib.import_module(f"{self.package}.{info.name}")
+                import_modules(self.package)
             if self.entry_point_group is not None:
                 for point in sorted(entry_points(group=self.entry_point_group), key=lambda p: p.name):
                     self._add(point.name, point.load(), None, False, {}, f"entry point {point.value}")

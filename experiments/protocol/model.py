@@ -271,7 +271,7 @@ def build_procedures(data: list[Mapping[str, Any]] | None, root: Where) -> tuple
             from experiments.staircases import psychometric
 
             try:
-                psychometric.get(item["function"])
+                psychometric.FUNCTIONS.get(item["function"])
             except InputError as error:
                 raise root.at(("procedures", index, "function")).error(str(error)) from None
         try:

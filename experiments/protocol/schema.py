@@ -28,6 +28,7 @@ from surfacedisplay.config.spec import (
     Tagged,
 )
 from experiments.protocol.vocabulary import BOOTH_SOURCES
+from experiments.responses.devices import RESPONSE_DEVICES
 from experiments.staircases import psychometric
 
 NAME = r"[A-Za-z][A-Za-z0-9_.-]{0,63}"
@@ -155,7 +156,7 @@ PROCEDURE = Tagged({"updown": UPDOWN, "weighted_updown": WEIGHTED, "quest_plus":
 
 RESPONSE = Obj(
     {
-        "device": Field(Str(enum=["keypad", "xid", "keyboard"]), default="keypad"),
+        "device": Field(Str(enum=RESPONSE_DEVICES.enum()), default="keypad"),
         "keys": Field(MapOf(Str(pattern=IDENT), min_items=1, max_items=200), required=True,
                       description="{key: action}: the task's actions, 'abort' and 'continue'"),
         "timeout_s": Field(Num(exclusive_minimum=0.0, maximum=86_400.0)),
@@ -240,7 +241,7 @@ def json_schema() -> dict[str, Any]:
     procedure_variants = schema["properties"]["procedures"]["items"]["oneOf"]
     for variant in procedure_variants:
         if "function" in variant["properties"]:
-            variant["properties"]["function"]["enum"] = psychometric.names()
+            variant["properties"]["function"]["enum"] = psychometric.FUNCTIONS.enum()
     stim_props = schema["properties"]["stimulus"]
     stim_props["properties"]["generator"]["enum"] = GENERATORS.enum()
     stim_props["allOf"] = [

@@ -1,11 +1,19 @@
-"""Response sources over the device drivers of :mod:`surfacedisplay.devices`."""
+"""Response sources over the device drivers of :mod:`surfacedisplay.devices`.
+
+:data:`RESPONSE_DEVICES` holds the opener of every ``response.device`` a
+hardware file may name: ``opener(settings, window) -> KeyDeviceSource``.
+"""
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from experiments.responses.base import Query, Response
+from surfacedisplay.devices.hid_keypad import HidKeypad
+from surfacedisplay.devices.keyboard import GlfwKeyboard
+from surfacedisplay.devices.xid import XidPad
 from surfacedisplay.errors import DeviceError, InputError
+from surfacedisplay.registry import Registry
 
 
 class KeyDeviceSource:
@@ -71,14 +79,47 @@ class KeyDeviceSource:
         self.driver.close()
 
 
+#: ``opener(settings, window) -> KeyDeviceSource`` by the device name of hardware files and protocols.
+RESPONSE_DEVICES: Registry[Callable[[Mapping[str, Any], Any], KeyDeviceSource]] = Registry("response device")
+
+
+def _integer(value: Any) -> int | None:
+    """A USB id written as a number or a string (``0x05f3``)."""
+    return None if value is None else int(str(value), 0)
+
+
+@RESPONSE_DEVICES.register("keypad")
+def _open_keypad(settings: Mapping[str, Any], window: Any) -> KeyDeviceSource:
+    """USB HID numeric keypad (by vendor_id and product_id, or path)."""
+    return KeyDeviceSource(HidKeypad.open(_integer(settings.get("vendor_id")), _integer(settings.get("product_id")),
+                                          settings.get("path")))
+
+
+@RESPONSE_DEVICES.register("xid")
+def _open_xid(settings: Mapping[str, Any], window: Any) -> KeyDeviceSource:
+    """Cedrus XID response pad on a serial port."""
+    if "port" not in settings:
+        raise InputError("hardware: an xid device needs 'port' (for example /dev/ttyUSB0)")
+    return KeyDeviceSource(XidPad(str(settings["port"])))
+
+
+@RESPONSE_DEVICES.register("keyboard")
+def _open_keyboard(settings: Mapping[str, Any], window: Any) -> KeyDeviceSource:
+    """The keyboard of the presenter's glfw window (a fallback)."""
+    if window is None:
+        raise DeviceError("the keyboard needs a display window; this presenter has none")
+    return KeyDeviceSource(GlfwKeyboard(window))
+
+
 def open_device(kind: str, settings: Mapping[str, Any], window: Any = None) -> KeyDeviceSource:
     """Open a real response device described in a hardware file.
 
     Parameters
     ----------
     kind
-        ``keypad`` (``vendor_id``, ``product_id`` or ``path``), ``xid``
-        (``port``) or ``keyboard`` (needs the presenter's glfw ``window``).
+        A name in :data:`RESPONSE_DEVICES`: ``keypad`` (``vendor_id``,
+        ``product_id`` or ``path``), ``xid`` (``port``) or ``keyboard`` (needs
+        the presenter's glfw ``window``).
     settings
         The device's settings.
     window
@@ -86,27 +127,9 @@ def open_device(kind: str, settings: Mapping[str, Any], window: Any = None) -> K
 
     Raises
     ------
+    InputError
+        For an unknown kind or missing settings.
     DeviceError
         When the device cannot be opened.
     """
-    if kind == "keypad":
-        from surfacedisplay.devices.hid_keypad import HidKeypad
-
-        def as_int(value):
-            return None if value is None else int(str(value), 0)
-
-        return KeyDeviceSource(HidKeypad.open(as_int(settings.get("vendor_id")), as_int(settings.get("product_id")),
-                                              settings.get("path")))
-    if kind == "xid":
-        from surfacedisplay.devices.xid import XidPad
-
-        if "port" not in settings:
-            raise InputError("hardware: an xid device needs 'port' (for example /dev/ttyUSB0)")
-        return KeyDeviceSource(XidPad(str(settings["port"])))
-    if kind == "keyboard":
-        from surfacedisplay.devices.keyboard import GlfwKeyboard
-
-        if window is None:
-            raise DeviceError("the keyboard needs a display window; this presenter has none")
-        return KeyDeviceSource(GlfwKeyboard(window))
-    raise InputError(f"unknown response device {kind!r}")
+    return RESPONSE_DEVICES.get(kind)(settings, window)

@@ -6,12 +6,15 @@ generator built into the back buffer (:meth:`Presenter.prepare`), and then --
 once the previous trial is durably committed -- to swap it onto the screen
 (:meth:`Presenter.show`, which returns the host time of that swap,
 ``time.perf_counter_ns`` clock; response times count from it), to show text (:meth:`Presenter.message`) and to blank
-the screen (:meth:`Presenter.clear`). The GPU renderer and the surface
-display plug in as another presenter, registered with
-:func:`register_presenter` under the ``kind`` a hardware file names.
+the screen (:meth:`Presenter.clear`).
 
-:class:`SimulatedPresenter` is the headless one: it does no rendering, keeps
-count, and returns the time of the call as the swap time.
+:data:`PRESENTERS` holds a factory ``factory(settings) -> Presenter`` for the
+``kind`` a hardware file names. :class:`SimulatedPresenter` (``simulated``) is
+registered here: it does no rendering, keeps count, and returns the time of
+the call as the swap time. The GPU renderer and the surface display plug in
+from the packages below the engine through the ``surfacedisplay.presenters``
+entry-point group (``kind = "module:factory"`` in their ``pyproject.toml``),
+read on the first lookup, so the engine never imports them.
 """
 
 from __future__ import annotations
@@ -19,8 +22,7 @@ from __future__ import annotations
 import time
 from typing import Any, Callable, Mapping, Protocol, runtime_checkable
 
-from surfacedisplay.config.suggest import did_you_mean
-from surfacedisplay.errors import InputError
+from surfacedisplay.registry import Registry
 
 
 @runtime_checkable
@@ -107,38 +109,11 @@ class SimulatedPresenter:
 
 PresenterFactory = Callable[[Mapping[str, Any]], Presenter]
 
-
-class PresenterRegistry:
-    """Presenter factories by the ``kind`` a hardware file names."""
-
-    def __init__(self) -> None:
-        self._factories: dict[str, PresenterFactory] = {"simulated": lambda settings: SimulatedPresenter()}
-
-    def register(self, kind: str, factory: PresenterFactory) -> None:
-        """Make ``kind`` available (the renderer's package does this for the surface display)."""
-        self._factories[kind] = factory
-
-    def create(self, kind: str, settings: Mapping[str, Any]) -> Presenter:
-        """A presenter of ``kind``.
-
-        Raises
-        ------
-        InputError
-            For an unknown kind.
-        """
-        if kind not in self._factories:
-            raise InputError(f"unknown presenter kind {kind!r}{did_you_mean(kind, self._factories)}; "
-                             f"known: {', '.join(sorted(self._factories))}")
-        return self._factories[kind](settings)
-
-    def kinds(self) -> list[str]:
-        """Registered kinds."""
-        return sorted(self._factories)
+#: Presenter factories by the ``kind`` a hardware file names; plugins through the entry-point group.
+PRESENTERS: Registry[PresenterFactory] = Registry("presenter kind", entry_point_group="surfacedisplay.presenters")
 
 
-PRESENTERS = PresenterRegistry()
-
-
-def register_presenter(kind: str, factory: PresenterFactory) -> None:
-    """Register a presenter factory in the default registry."""
-    PRESENTERS.register(kind, factory)
+@PRESENTERS.register("simulated")
+def _simulated(settings: Mapping[str, Any]) -> Presenter:
+    """Headless: no rendering; the call time is the swap time."""
+    return SimulatedPresenter()

@@ -1,14 +1,23 @@
-"""Building adaptive procedures from protocol templates."""
+"""Building adaptive procedures from protocol templates.
+
+Every procedure ``type`` a protocol may name has a builder in
+:data:`PROCEDURE_TYPES`: ``builder(settings, seed) -> Procedure``, taking the
+template's settings (a fresh dict it may change) and the procedure's seed.
+"""
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from experiments.staircases import QuestPlus, UpDown
 from experiments.staircases.base import Procedure
 from surfacedisplay.errors import InputError
+from surfacedisplay.registry import Registry
+
+#: ``builder(settings, seed) -> Procedure`` by the ``type`` of a protocol's procedure.
+PROCEDURE_TYPES: Registry[Callable[[dict[str, Any], int], Procedure]] = Registry("procedure type")
 
 
 def grid(value: Any) -> list[float] | float:
@@ -26,6 +35,29 @@ def grid(value: Any) -> list[float] | float:
     return float(value)
 
 
+@PROCEDURE_TYPES.register("updown")
+def _updown(settings: dict[str, Any], seed: int) -> Procedure:
+    """Transformed up-down staircase (Levitt 1971): n-up/m-down."""
+    settings.pop("threshold_reversals", None)
+    return UpDown(**settings)
+
+
+@PROCEDURE_TYPES.register("weighted_updown")
+def _weighted_updown(settings: dict[str, Any], seed: int) -> Procedure:
+    """Kaernbach's (1991) weighted up-down: 1-up/1-down with unequal steps."""
+    settings.pop("threshold_reversals", None)
+    return UpDown.weighted(**settings)
+
+
+@PROCEDURE_TYPES.register("quest_plus")
+def _quest_plus(settings: dict[str, Any], seed: int) -> Procedure:
+    """QUEST+ (Watson 2017) over a grid of psychometric-function parameters."""
+    intensities = grid(settings.pop("intensities"))
+    parameters = {k: grid(v) for k, v in settings.pop("parameters").items()}
+    return QuestPlus(intensities=intensities if isinstance(intensities, list) else [intensities],
+                     parameters=parameters, seed=seed, **settings)
+
+
 def instantiate(spec: Any, seed: int) -> Procedure:
     """A fresh procedure for a :class:`~experiments.protocol.model.ProcedureSpec`.
 
@@ -39,18 +71,6 @@ def instantiate(spec: Any, seed: int) -> Procedure:
     Raises
     ------
     InputError
-        When the settings do not make a valid procedure.
+        When the type is unknown or the settings do not make a valid procedure.
     """
-    s = dict(spec.settings)
-    if spec.type == "updown":
-        s.pop("threshold_reversals", None)
-        return UpDown(**s)
-    if spec.type == "weighted_updown":
-        s.pop("threshold_reversals", None)
-        return UpDown.weighted(**s)
-    if spec.type == "quest_plus":
-        intensities = grid(s.pop("intensities"))
-        parameters = {k: grid(v) for k, v in s.pop("parameters").items()}
-        return QuestPlus(intensities=intensities if isinstance(intensities, list) else [intensities],
-                         parameters=parameters, seed=seed, **s)
-    raise InputError(f"unknown procedure type {spec.type!r}")
+    return PROCEDURE_TYPES.get(spec.type)(dict(spec.settings), seed)

@@ -6,8 +6,9 @@ when it is done (:attr:`Procedure.finished`), and serialises its *whole* state,
 random generator included, to a JSON-able dict and back, so that a resumed
 session continues exactly where it stopped.
 
-Procedures are named by a ``kind`` string; :func:`procedure_from_dict` rebuilds
-any of them from :meth:`Procedure.to_dict`.
+Procedures are named by a ``kind`` string, registered in :data:`PROCEDURE_KINDS`
+with :func:`register_kind`; :func:`procedure_from_dict` rebuilds any of them
+from :meth:`Procedure.to_dict`.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Any, Callable, Mapping, Protocol, runtime_checkable
 import numpy as np
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.registry import Registry, first_doc_line
 
 
 @runtime_checkable
@@ -40,7 +42,8 @@ class Procedure(Protocol):
         """The whole state as a JSON-able dict (with ``"kind"``)."""
 
 
-_KINDS: dict[str, Callable[[Mapping[str, Any]], Procedure]] = {}
+#: ``from_dict(data) -> Procedure`` of every procedure class, by the ``"kind"`` its ``to_dict`` writes.
+PROCEDURE_KINDS: Registry[Callable[[Mapping[str, Any]], Procedure]] = Registry("procedure kind")
 
 
 def register_kind(kind: str) -> Callable[[type], type]:
@@ -50,10 +53,15 @@ def register_kind(kind: str) -> Callable[[type], type]:
     ----------
     kind
         The ``"kind"`` value that the class writes in :meth:`Procedure.to_dict`.
+
+    Raises
+    ------
+    InputError
+        When another class is registered under ``kind``.
     """
 
     def decorate(cls: type) -> type:
-        _KINDS[kind] = cls.from_dict
+        PROCEDURE_KINDS.register(kind, cls.from_dict, description=first_doc_line(cls))
         cls.kind = kind
         return cls
 
@@ -68,10 +76,7 @@ def procedure_from_dict(data: Mapping[str, Any]) -> Procedure:
     InputError
         When the dict names an unknown kind.
     """
-    kind = data.get("kind")
-    if kind not in _KINDS:
-        raise InputError(f"unknown procedure kind {kind!r} (known: {', '.join(sorted(_KINDS))})")
-    return _KINDS[kind](data)
+    return PROCEDURE_KINDS.get(data.get("kind"))(data)
 
 
 def rng_to_state(rng: np.random.Generator) -> dict[str, Any]:

@@ -77,7 +77,7 @@ class PsychometricFit:
     @property
     def threshold(self) -> float:
         """The location parameter."""
-        return self.parameters[psychometric.get(self.function).location]
+        return self.parameters[psychometric.FUNCTIONS.get(self.function).location]
 
 
 def _check_data(intensities: Sequence[float], responses: Sequence[object]) -> tuple[np.ndarray, np.ndarray]:
@@ -118,7 +118,7 @@ def fit_psychometric(
     PsychometricFit
         The fit.
     """
-    fn = psychometric.get(function)
+    fn = psychometric.FUNCTIONS.get(function)
     x, y = _check_data(intensities, responses)
     fixed = dict({"guess": 0.5, "lapse": 0.0} if fixed is None else fixed)
     unknown = [k for k in fixed if k not in fn.parameters]

@@ -1,4 +1,4 @@
-"""A registry of psychometric functions (probability of a "correct" answer).
+"""The registry of psychometric functions (probability of a "correct" answer), :data:`FUNCTIONS`.
 
 Every function is evaluated with numpy broadcasting: the stimulus and the
 parameters may be arrays of any compatible shapes. Each takes the lower
@@ -29,6 +29,7 @@ import numpy as np
 from scipy.special import expit, ndtr
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.registry import Registry
 
 
 @dataclass(frozen=True)
@@ -45,12 +46,15 @@ class PsychometricFunction:
         ``evaluate(x, **params) -> p`` with numpy broadcasting.
     location
         The parameter that is the threshold (location) of the function.
+    description
+        One line for listings.
     """
 
     name: str
     parameters: tuple[str, ...]
     evaluate: Callable[..., np.ndarray]
     location: str
+    description: str = ""
 
     def __call__(self, x: np.ndarray | float, **params: np.ndarray | float) -> np.ndarray:
         missing = [p for p in self.parameters if p not in params]
@@ -85,54 +89,29 @@ def _norm_cdf(x, mean, sd, guess, lapse):
     return guess + (1.0 - guess - lapse) * ndtr((x - mean) / sd)
 
 
-_FUNCTIONS: dict[str, PsychometricFunction] = {
-    f.name: f
-    for f in (
-        PsychometricFunction("weibull", ("threshold", "slope", "guess", "lapse"), _weibull_linear, "threshold"),
-        PsychometricFunction("weibull_log10", ("threshold", "slope", "guess", "lapse"), _weibull_log10, "threshold"),
-        PsychometricFunction("weibull_db", ("threshold", "slope", "guess", "lapse"), _weibull_db, "threshold"),
-        PsychometricFunction("logistic", ("threshold", "slope", "guess", "lapse"), _logistic, "threshold"),
-        PsychometricFunction("norm_cdf", ("mean", "sd", "guess", "lapse"), _norm_cdf, "mean"),
-    )
-}
+#: Every psychometric function by name (QUEST+, the fits and the model observers look them up here).
+FUNCTIONS: Registry[PsychometricFunction] = Registry("psychometric function")
 
 
 def register(function: PsychometricFunction) -> PsychometricFunction:
-    """Add a psychometric function to the registry (QUEST+ and the fits can then use it).
+    """Add a psychometric function to :data:`FUNCTIONS` (QUEST+ and the fits can then use it).
 
     Raises
     ------
     InputError
-        When the name is taken, or the function lacks ``guess`` / ``lapse`` or its location.
+        When the name is taken, or the function lacks its location parameter.
     """
-    if function.name in _FUNCTIONS and _FUNCTIONS[function.name] is not function:
-        raise InputError(f"psychometric function {function.name!r} is already registered")
     if function.location not in function.parameters:
         raise InputError(f"psychometric function {function.name!r}: location {function.location!r} is not a parameter")
-    _FUNCTIONS[function.name] = function
-    return function
+    return FUNCTIONS.register(function.name, function, description=function.description)
 
 
-def names() -> list[str]:
-    """The registered function names."""
-    return sorted(_FUNCTIONS)
-
-
-def get(name: str) -> PsychometricFunction:
-    """Look a psychometric function up by name.
-
-    Raises
-    ------
-    InputError
-        For an unknown name, with the closest known one.
-    """
-    if name not in _FUNCTIONS:
-        from surfacedisplay.config.suggest import did_you_mean
-
-        raise InputError(f"unknown psychometric function {name!r}{did_you_mean(name, _FUNCTIONS)}")
-    return _FUNCTIONS[name]
-
-
-def functions() -> Mapping[str, PsychometricFunction]:
-    """A read-only view of the registry."""
-    return dict(_FUNCTIONS)
+register(PsychometricFunction("weibull", ("threshold", "slope", "guess", "lapse"), _weibull_linear, "threshold",
+                              "Weibull on a linear axis (x > 0)"))
+register(PsychometricFunction("weibull_log10", ("threshold", "slope", "guess", "lapse"), _weibull_log10, "threshold",
+                              "Weibull on a log10 axis"))
+register(PsychometricFunction("weibull_db", ("threshold", "slope", "guess", "lapse"), _weibull_db, "threshold",
+                              "Weibull on a dB axis (the form of the QUEST+ examples)"))
+register(PsychometricFunction("logistic", ("threshold", "slope", "guess", "lapse"), _logistic, "threshold",
+                              "logistic"))
+register(PsychometricFunction("norm_cdf", ("mean", "sd", "guess", "lapse"), _norm_cdf, "mean", "cumulative normal"))

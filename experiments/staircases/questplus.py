@@ -80,7 +80,7 @@ class QuestPlus:
         n_trials: int = 32,
         estimate: str = "mean",
     ) -> None:
-        self.function = psychometric.get(function)
+        self.function = psychometric.FUNCTIONS.get(function)
         if stim_selection not in SELECTIONS:
             raise InputError(f"stim_selection: must be one of {', '.join(SELECTIONS)}, got {stim_selection!r}")
         if estimate not in ESTIMATES:

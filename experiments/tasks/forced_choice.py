@@ -81,7 +81,7 @@ def _p_correct(observer: Mapping[str, Any], context: TrialContext, n_choices: in
         raise InputError("simulated observer: give 'p_correct' or a psychometric 'function' with 'parameters'")
     from experiments.staircases import psychometric
 
-    function = psychometric.get(str(observer["function"]))
+    function = psychometric.FUNCTIONS.get(str(observer["function"]))
     params = {"guess": 1.0 / n_choices, "lapse": 0.0, **dict(observer.get("parameters", {}))}
     if context.level is None:
         raise InputError("simulated observer: a psychometric observer needs a procedure level")

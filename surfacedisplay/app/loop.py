@@ -40,6 +40,7 @@ from surfacedisplay.app.pacing import SYNC_MIN_PERIOD_S, FramePacer
 from surfacedisplay.app.scene_state import USED_SENSOR, FrameInputs, LiveScene, LiveSceneBuilder
 from surfacedisplay.app.sensors import DeviceReading, SensorHub, SensorSnapshot
 from surfacedisplay.errors import InputError
+from surfacedisplay.registry import Registry
 
 #: Why a run ended.
 STOP_FRAMES = "frames"
@@ -154,6 +155,29 @@ class LoopResult:
         }
 
 
+#: ``fields(value) -> dict`` of the frame-log record, by the kind of a sensor reading.
+READING_FIELDS: Registry[Callable[[Any], dict[str, Any]]] = Registry("sensor reading kind")
+
+
+@READING_FIELDS.register("head_tracker")
+def _head_tracker_fields(value: Any) -> dict[str, Any]:
+    """Eye position (m) and the tracker's raw pose."""
+    return {"eye_m": np.asarray(value.eye_m, dtype=float), "raw": list(value.raw)}
+
+
+@READING_FIELDS.register("accelerometer")
+def _accelerometer_fields(value: Any) -> dict[str, Any]:
+    """Display pitch and roll (rad)."""
+    return {"pitch_rad": float(value.pitch_rad), "roll_rad": float(value.roll_rad),
+            "roll_defined": bool(value.roll_defined)}
+
+
+@READING_FIELDS.register("spectrometer")
+def _spectrometer_fields(value: Any) -> dict[str, Any]:
+    """The booth source the classifier names."""
+    return {"source": value.source}
+
+
 def _sensor_record(reading: DeviceReading, used: str) -> dict[str, Any]:
     entry: dict[str, Any] = {
         "index": reading.index,
@@ -164,18 +188,8 @@ def _sensor_record(reading: DeviceReading, used: str) -> dict[str, Any]:
         "connected": reading.connected,
         "used": used,
     }
-    value = reading.value
-    if value is None:
-        return entry
-    if reading.kind == "head_tracker":
-        entry["eye_m"] = np.asarray(value.eye_m, dtype=float)
-        entry["raw"] = list(value.raw)
-    elif reading.kind == "accelerometer":
-        entry["pitch_rad"] = float(value.pitch_rad)
-        entry["roll_rad"] = float(value.roll_rad)
-        entry["roll_defined"] = bool(value.roll_defined)
-    elif reading.kind == "spectrometer":
-        entry["source"] = value.source
+    if reading.value is not None:
+        entry.update(READING_FIELDS.get(reading.kind)(reading.value))
     return entry
 
 

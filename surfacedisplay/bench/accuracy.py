@@ -36,6 +36,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass, field
 
+from surfacedisplay.bench import BENCHES
 from surfacedisplay.bench._output import print_result
 
 SCENES = ("colorchecker", "gloss_sweep", "impasto")
@@ -95,11 +96,8 @@ def sweep() -> list[Setting]:
     return out
 
 
-def register(bench_subparsers: argparse._SubParsersAction) -> None:
-    """Add ``bench accuracy``."""
-    parser = bench_subparsers.add_parser(
-        "accuracy", help="GPU renderer: ΔE00 against brute force and ms/frame over channels, lights, samples, sectors, hybrid, map precision"
-    )
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bench accuracy``."""
     parser.add_argument("--scenes", nargs="+", default=list(SCENES), help="shipped scene names or YAML files")
     parser.add_argument("--source", default="D65", help="booth source (default D65)")
     parser.add_argument("--time-size", default="320x240", help="WxH texels of the timed frames (default 320x240)")
@@ -111,7 +109,6 @@ def register(bench_subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--plot", help="write error against time with the Pareto front to this PNG")
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.add_argument("--markdown", action="store_true", help="print Markdown tables")
-    parser.set_defaults(func=run)
 
 
 def _white(scene, illuminance_lx):
@@ -268,6 +265,11 @@ def plot(result: dict, path: str) -> None:
     plt.close(fig)
 
 
+@BENCHES.register(
+    "accuracy",
+    description="GPU renderer: ΔE00 against brute force and ms/frame over channels, lights, samples, sectors, hybrid, map precision",
+    arguments=add_arguments,
+)
 def run(args: argparse.Namespace) -> int:
     """Handler of ``bench accuracy``."""
     from surfacedisplay.bench._gpu_common import parse_size

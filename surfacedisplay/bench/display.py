@@ -19,15 +19,15 @@ import math
 import platform
 import time
 
+from surfacedisplay.bench import BENCHES
 
-def register(benches: argparse._SubParsersAction) -> None:
-    """Add ``bench display``."""
-    parser = benches.add_parser("display", help="display-model round trip (ΔE00) and final-pass cost")
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bench display``."""
     parser.add_argument("--calibration", help="calibration JSON (default: calibrate the simulated display now)")
     parser.add_argument("--colours", type=int, default=20000, help="random in-gamut colours per view")
     parser.add_argument("--seed", type=int, default=0, help="seed of the colours")
     parser.add_argument("--json", action="store_true", help="machine-readable output")
-    parser.set_defaults(func=run)
 
 
 def _model(path: str | None, seed: int):
@@ -46,6 +46,11 @@ def _model(path: str | None, seed: int):
     return model, "fresh simulated calibration with angles"
 
 
+@BENCHES.register(
+    "display",
+    description="display-model round trip (ΔE00) and final-pass cost",
+    arguments=add_arguments,
+)
 def run(args: argparse.Namespace) -> int:
     """Handler of ``surfacedisplay bench display``."""
     import numpy as np

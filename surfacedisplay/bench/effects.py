@@ -15,23 +15,20 @@ from __future__ import annotations
 
 import argparse
 
+from surfacedisplay.bench import BENCHES
 from surfacedisplay.bench._output import print_result
 
 SCENES = ("colorchecker", "gloss_sweep", "impasto")
 
 
-def register(bench_subparsers: argparse._SubParsersAction) -> None:
-    """Add ``bench effects``."""
-    parser = bench_subparsers.add_parser(
-        "effects", help="GPU renderer: ms/frame of each scene's own shader variant against the all-effects shader"
-    )
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bench effects``."""
     parser.add_argument("--scenes", nargs="+", default=list(SCENES), help="shipped scene names or YAML files")
     parser.add_argument("--size", default="800x600", help="WxH: surface texels = frame pixels (default 800x600)")
     parser.add_argument("--frames", type=int, default=20, help="timed frames per variant (default 20)")
     parser.add_argument("--warmup", type=int, default=3, help="untimed frames first (default 3)")
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.add_argument("--markdown", action="store_true", help="print a Markdown table")
-    parser.set_defaults(func=run)
 
 
 def measure(scene_names: list[str], size: tuple[int, int], frames: int, warmup: int) -> dict:
@@ -65,6 +62,11 @@ def measure(scene_names: list[str], size: tuple[int, int], frames: int, warmup: 
     return {"benchmark": "effects", "gl": info, "machine": machine(), "scenes": records}
 
 
+@BENCHES.register(
+    "effects",
+    description="GPU renderer: ms/frame of each scene's own shader variant against the all-effects shader",
+    arguments=add_arguments,
+)
 def run(args: argparse.Namespace) -> int:
     """Handler of ``bench effects``."""
     from surfacedisplay.bench._gpu_common import parse_size

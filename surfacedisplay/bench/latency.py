@@ -45,6 +45,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from surfacedisplay.bench import BENCHES
+
 #: Sizes measured by default.
 DEFAULT_SIZES = ("400x300", "800x600")
 #: Slack of the target over one frame time, ms.
@@ -58,9 +60,8 @@ MODE_OPTIONS = {"free": (), "late-latch": ("--late-latch",), "sync-latch": ("--s
 FROM_FRAME = 1
 
 
-def register(benches: argparse._SubParsersAction) -> None:
-    """Add ``bench latency``."""
-    parser = benches.add_parser("latency", help="live loop: sensor-to-swap latency and frame time with the twins on loopback")
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bench latency``."""
     parser.add_argument("--sizes", default=",".join(DEFAULT_SIZES), help="frame sizes WxH, comma separated (default 400x300,800x600)")
     parser.add_argument("--seconds", type=float, default=15.0, help="seconds of live loop per size (default 15)")
     parser.add_argument("--scene", default="gloss_sweep", help="scene (default gloss_sweep)")
@@ -76,7 +77,6 @@ def register(benches: argparse._SubParsersAction) -> None:
     parser.add_argument("--calibration", help="display calibration (default: calibrate the simulated display once)")
     parser.add_argument("--keep", metavar="DIR", help="keep the frame logs and send logs in DIR")
     parser.add_argument("--json", action="store_true", help="machine-readable output")
-    parser.set_defaults(func=run)
 
 
 def _parse_sizes(text: str) -> list[tuple[int, int]]:
@@ -291,6 +291,11 @@ def format_table(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+@BENCHES.register(
+    "latency",
+    description="live loop: sensor-to-swap latency and frame time with the twins on loopback",
+    arguments=add_arguments,
+)
 def run(args: argparse.Namespace) -> int:
     """Handler of ``surfacedisplay bench latency``."""
     from surfacedisplay.errors import InputError

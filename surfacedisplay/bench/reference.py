@@ -16,22 +16,21 @@ from __future__ import annotations
 import argparse
 import time
 
+from surfacedisplay.bench import BENCHES
 from surfacedisplay.bench._output import print_result
 
 SCENES = ("colorchecker", "gloss_sweep", "impasto")
 SOURCES = ("A", "D50", "D65")
 
 
-def register(bench_subparsers: argparse._SubParsersAction) -> None:
-    """Add ``bench reference``."""
-    parser = bench_subparsers.add_parser("reference", help="reference renderer vs brute force: ΔE00 and seconds per frame")
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bench reference``."""
     parser.add_argument("--scenes", nargs="+", default=list(SCENES), help="shipped scene names or YAML files")
     parser.add_argument("--sources", nargs="+", default=list(SOURCES), help="booth sources")
     parser.add_argument("--repeat", type=int, default=3, help="reference timing runs (best is reported)")
     parser.add_argument("--horizon-size", default="1600x1200", help="WxH of the horizon-map timing ('0' to skip)")
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.add_argument("--markdown", action="store_true", help="print Markdown tables (for benchmarks/RESULTS.md)")
-    parser.set_defaults(func=run)
 
 
 def _white(scene, illuminance_lx):
@@ -130,6 +129,11 @@ def time_horizon(width: int, height: int, sectors: int = 18) -> dict:
     return {"width": width, "height": height, "sectors": sectors, "seconds": best}
 
 
+@BENCHES.register(
+    "reference",
+    description="reference renderer vs brute force: ΔE00 and seconds per frame",
+    arguments=add_arguments,
+)
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark and print the table (or JSON)."""
     from surfacedisplay.errors import InputError

@@ -16,16 +16,14 @@ from __future__ import annotations
 import argparse
 import time
 
+from surfacedisplay.bench import BENCHES
 from surfacedisplay.bench._output import print_result
 
 SIZES = ("400x300", "800x600", "1600x1200")
 
 
-def register(bench_subparsers: argparse._SubParsersAction) -> None:
-    """Add ``bench scale``."""
-    parser = bench_subparsers.add_parser(
-        "scale", help="GPU renderer: ms/frame at 400x300, 800x600, 1600x1200 (all effects) and speedup over the reference"
-    )
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bench scale``."""
     parser.add_argument("--scene", default="impasto", help="shipped scene name or YAML file (default impasto)")
     parser.add_argument("--sizes", nargs="+", default=list(SIZES), help="WxH sizes (default 400x300 800x600 1600x1200)")
     parser.add_argument("--frames", type=int, default=20, help="timed GPU frames per size (default 20)")
@@ -33,7 +31,6 @@ def register(bench_subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-reference", action="store_true", help="skip reference.render (GPU timings only)")
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.add_argument("--markdown", action="store_true", help="print a Markdown table")
-    parser.set_defaults(func=run)
 
 
 def reference_seconds(scene) -> float:
@@ -77,6 +74,11 @@ def measure(scene_name: str, sizes: list[tuple[int, int]], frames: int, warmup: 
     return {"benchmark": "scale", "gl": info, "machine": machine(), "sizes": records}
 
 
+@BENCHES.register(
+    "scale",
+    description="GPU renderer: ms/frame at 400x300, 800x600, 1600x1200 (all effects) and speedup over the reference",
+    arguments=add_arguments,
+)
 def run(args: argparse.Namespace) -> int:
     """Handler of ``bench scale``."""
     from surfacedisplay.bench._gpu_common import parse_size

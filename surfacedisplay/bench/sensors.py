@@ -27,15 +27,15 @@ import threading
 import time
 from typing import Any
 
+from surfacedisplay.bench import BENCHES
 
-def register(benches: argparse._SubParsersAction) -> None:
-    """Add ``bench sensors``."""
-    parser = benches.add_parser("sensors", help="sensor transport latency and sample age with the twins on loopback")
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bench sensors``."""
     parser.add_argument("--seconds", type=float, default=10.0, help="how long to measure (default 10)")
     parser.add_argument("--frame-hz", type=float, default=60.0, help="rate of the simulated renderer's polls")
     parser.add_argument("--tracker-hz", type=float, default=250.0, help="opentrack datagram rate")
     parser.add_argument("--json", action="store_true", help="machine-readable output")
-    parser.set_defaults(func=run)
 
 
 def _key(kind: str, message: bytes) -> Any:
@@ -148,6 +148,11 @@ def measure(seconds: float, frame_hz: float, tracker_hz: float) -> dict[str, Any
     }
 
 
+@BENCHES.register(
+    "sensors",
+    description="sensor transport latency and sample age with the twins on loopback",
+    arguments=add_arguments,
+)
 def run(args: argparse.Namespace) -> int:
     """Handler of ``surfacedisplay bench sensors``."""
     from surfacedisplay.errors import InputError

@@ -35,6 +35,7 @@ from typing import Callable
 
 import numpy as np
 
+from surfacedisplay.config.suggest import did_you_mean
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral.grid import as_spectrum, spectral_shape
 
@@ -94,13 +95,6 @@ REFLECTANCE_SETS: dict[str, Callable[[], tuple[tuple[str, ...], np.ndarray]]] = 
 COLORCHECKER_SETS = ("ColorChecker N Ohta", "BabelColor Average")
 
 
-def _suggest(name: str, choices) -> str:
-    import difflib
-
-    close = difflib.get_close_matches(name, list(choices), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
 @lru_cache(maxsize=None)
 def _reflectances_cached(name: str) -> tuple[tuple[str, ...], np.ndarray]:
     labels, values = REFLECTANCE_SETS[name]()
@@ -124,7 +118,7 @@ def reflectances(name: str) -> tuple[tuple[str, ...], np.ndarray]:
         (N, 81) reflectance factors in [0, 1] (read-only).
     """
     if name not in REFLECTANCE_SETS:
-        raise InputError(f"unknown reflectance set {name!r}{_suggest(name, REFLECTANCE_SETS)}")
+        raise InputError(f"unknown reflectance set {name!r}{did_you_mean(name, REFLECTANCE_SETS)}")
     return _reflectances_cached(name)
 
 
@@ -146,7 +140,7 @@ def _illuminant_cached(name: str) -> np.ndarray:
     elif name in colour.SDS_LIGHT_SOURCES:
         sd = colour.SDS_LIGHT_SOURCES[name]
     else:
-        raise InputError(f"unknown illuminant {name!r}{_suggest(name, illuminant_names())}")
+        raise InputError(f"unknown illuminant {name!r}{did_you_mean(name, illuminant_names())}")
     values = as_spectrum(sd, name=name)
     values.setflags(write=False)
     return values

@@ -1,15 +1,16 @@
 """Subcommands of the surface display core.
 
 Every module in this package is one subcommand and defines
-``register(subparsers)``. They are discovered with :mod:`pkgutil`, so adding a
-command is adding a module; nothing else has to change.
+``register(subparsers)``. They are all imported
+(:func:`surfacedisplay.registry.import_modules`), so adding a command is adding
+a module; nothing else has to change.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
-import pkgutil
+
+from surfacedisplay.registry import import_modules
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -20,8 +21,5 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     subparsers
         The top-level parser's subparsers.
     """
-    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
-        if info.name.startswith("_"):
-            continue
-        module = importlib.import_module(f"{__name__}.{info.name}")
+    for module in import_modules(__name__):
         module.register(subparsers)

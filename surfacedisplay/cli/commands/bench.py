@@ -1,25 +1,22 @@
 """``surfacedisplay bench NAME``: benchmarks (accuracy against cost), never tests.
 
-Each module of :mod:`surfacedisplay.bench` is one sub-benchmark and defines
-``register(bench_subparsers)``, adding its parser and setting ``func``; they
-are discovered with :mod:`pkgutil`, so adding a benchmark is adding a module.
+The sub-benchmarks are the entries of :data:`surfacedisplay.bench.BENCHES`:
+one parser each, with the entry's description as its help line, its options
+from the entry's ``arguments`` and the entry's handler as ``func``.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
-import pkgutil
+
+from surfacedisplay.bench import BENCHES
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``bench`` and every sub-benchmark found in :mod:`surfacedisplay.bench`."""
-    import surfacedisplay.bench as bench_package
-
+    """Add ``bench`` and a sub-command for every benchmark in :data:`~surfacedisplay.bench.BENCHES`."""
     parser = subparsers.add_parser("bench", help="run a benchmark (accuracy and seconds per frame)")
     benches = parser.add_subparsers(dest="bench_name", metavar="BENCH", required=True)
-    for info in sorted(pkgutil.iter_modules(bench_package.__path__), key=lambda m: m.name):
-        if info.name.startswith("_"):
-            continue
-        module = importlib.import_module(f"{bench_package.__name__}.{info.name}")
-        module.register(benches)
+    for entry in BENCHES.entries():
+        bench = benches.add_parser(entry.name, help=entry.description)
+        entry.meta["arguments"](bench)
+        bench.set_defaults(func=entry.obj)

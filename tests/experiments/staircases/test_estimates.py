@@ -13,7 +13,7 @@ from surfacedisplay.errors import InputError
 def simulated(function, truth, levels, repeats, seed):
     rng = np.random.default_rng(seed)
     x = np.repeat(levels, repeats)
-    p = psychometric.get(function)(x, **truth)
+    p = psychometric.FUNCTIONS.get(function)(x, **truth)
     return x, rng.random(x.size) < p
 
 
@@ -39,7 +39,7 @@ def test_fit_reaches_the_likelihood_maximum():
     truth = dict(threshold=1.0, slope=2.0, guess=0.0, lapse=0.0)
     x, y = simulated("logistic", truth, np.linspace(-1, 3, 9), 60, seed=8)
     fit = fit_psychometric(x, y, "logistic", fixed=dict(guess=0.0, lapse=0.0))
-    fn = psychometric.get("logistic")
+    fn = psychometric.FUNCTIONS.get("logistic")
 
     def ll(t, b):
         p = np.clip(fn(x, threshold=t, slope=b, guess=0.0, lapse=0.0), 1e-12, 1 - 1e-12)

@@ -57,7 +57,7 @@ def test_same_stimuli_and_posterior_as_questplus(questplus_class):
     for _ in range(40):
         x = ours.intensity
         assert theirs.next_stim == dict(intensity=x)
-        p = float(psychometric.get("weibull_db")(x, threshold=true_threshold, slope=true_slope, guess=0.5, lapse=0.02))
+        p = float(psychometric.FUNCTIONS.get("weibull_db")(x, threshold=true_threshold, slope=true_slope, guess=0.5, lapse=0.02))
         correct = bool(rng.random() < p)
         ours.update(correct)
         theirs.update(stim=dict(intensity=x), outcome=dict(response="Correct" if correct else "Incorrect"))
@@ -66,7 +66,7 @@ def test_same_stimuli_and_posterior_as_questplus(questplus_class):
 
 
 def exact_posterior(intensities, answers, thresholds, slopes):
-    fn = psychometric.get("logistic")
+    fn = psychometric.FUNCTIONS.get("logistic")
     log_post = np.zeros((thresholds.size, slopes.size))
     for i, t in enumerate(thresholds):
         for j, b in enumerate(slopes):
@@ -174,7 +174,7 @@ def test_bad_set_up_raises(kwargs):
 
 def test_did_you_mean_for_function():
     with pytest.raises(InputError, match="did you mean 'weibull'"):
-        psychometric.get("weibul")
+        psychometric.FUNCTIONS.get("weibul")
 
 
 def test_a_registered_function_drives_quest_plus():

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 from surfacedisplay.cli.main import main
 
@@ -51,3 +52,17 @@ def test_bench_lists_reference(capsys):
     except SystemExit as exit_:
         assert exit_.code == 0
     assert "reference" in capsys.readouterr().out
+
+
+def test_bench_subcommands_are_the_registered_benchmarks(capsys):
+    from surfacedisplay.bench import BENCHES
+
+    assert {"accuracy", "display", "effects", "latency", "reference", "scale", "sensors"} <= set(BENCHES)
+    with pytest.raises(SystemExit):
+        main(["bench", "--help"])
+    out = capsys.readouterr().out
+    for entry in BENCHES.entries():
+        assert entry.name in out and entry.description.split()[0] in out and callable(entry.meta["arguments"])
+    with pytest.raises(SystemExit) as exit_:
+        main(["bench", "referenc"])
+    assert exit_.value.code == 2 and "invalid choice: 'referenc'" in capsys.readouterr().err
