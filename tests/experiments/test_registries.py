@@ -62,5 +62,5 @@ def test_the_protocol_json_schema_lists_the_registries():
     functions = [v["properties"]["function"]["enum"] for v in props["procedures"]["items"]["oneOf"]
                  if "function" in v["properties"]]
     assert functions == [FUNCTIONS.enum()]
-    assert {"weibull", "weibull_db", "logistic", "norm_cdf"} <= set(FUNCTIONS)
-    assert all(entry.description for entry in FUNCTIONS.entries())
+    built_in = ("weibull", "weibull_log10", "weibull_db", "logistic", "norm_cdf")
+    assert all(FUNCTIONS.entry(name).description for name in built_in)

@@ -33,7 +33,7 @@ def test_a_second_task_under_a_taken_name_is_refused():
     class Other(Task):
         """Not a real task."""
 
-    with pytest.raises(InputError, match="task 'rating' is already registered \(experiments.tasks.rating.Rating"):
+    with pytest.raises(InputError, match=r"task 'rating' is already registered \(experiments.tasks.rating.Rating"):
         register("rating")(Other)
     assert Other.name == "" and TASKS.get("rating") is not Other
 
