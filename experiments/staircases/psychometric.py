@@ -23,7 +23,7 @@ Registered functions
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Mapping
+from typing import Callable
 
 import numpy as np
 from scipy.special import expit, ndtr
