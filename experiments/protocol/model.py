@@ -150,9 +150,9 @@ class Protocol:
 
     def task(self):
         """A new :class:`~experiments.tasks.base.Task` for this protocol."""
-        from experiments import tasks
+        from experiments.tasks import TASKS
 
-        return tasks.get(self.task_name)(self.task_parameters)
+        return TASKS.get(self.task_name)(self.task_parameters)
 
     @property
     def uses_procedures(self) -> bool:
@@ -271,7 +271,7 @@ def build_procedures(data: list[Mapping[str, Any]] | None, root: Where) -> tuple
             from experiments.staircases import psychometric
 
             try:
-                psychometric.get(item["function"])
+                psychometric.FUNCTIONS.get(item["function"])
             except InputError as error:
                 raise root.at(("procedures", index, "function")).error(str(error)) from None
         try:
