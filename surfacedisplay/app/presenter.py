@@ -7,38 +7,31 @@ inverse once per *pixel*. :class:`TexelGridPresenter` draws the frame through
 the renderer's public ``draw`` (surface pass and final pass) into an
 offscreen target of exactly the surface's size, whose second colour
 attachment receives the final pass's float 11-bit counts, and then runs one
-cheap pass over the window: each pixel fetches its texel's counts — the
-texel the renderer's own mapping gives it, ``((2p + 1)·S) / (2·W)`` — and
-encodes them for the framebuffer with the display pass's ``sd_encode``
-(``display_inverse.glsl``, included as is: same ordered dither, counted
-from the window's top row). The window receives exactly the codes a direct
-draw would give. Where the window has no more pixels than the surface has
-texels, the presenter draws directly.
+cheap pass over the window (``magnify.frag.glsl``, composed and checked like
+the renderer's passes): each pixel fetches its texel's counts — the texel
+the renderer's own rule gives it (``texel_grid.glsl``) — and encodes them
+for the framebuffer with the display pass's encoding
+(``display_encode.glsl``: same ordered dither, counted from the window's top
+row). The window receives exactly the codes a direct draw would give. Where
+the window has no more pixels than the surface has texels, the presenter
+draws directly.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from surfacedisplay.display.final_pass import shader_inputs
+from surfacedisplay.render.gpu.program import FullscreenPass
+from surfacedisplay.render.gpu.texel_grid import texel_grid_uniforms
+
 #: How a frame was presented.
 GRID = "grid"
 DIRECT = "direct"
-
-_MAGNIFY_MAIN = """
-uniform sampler2D u_counts;
-uniform ivec2 u_surface_texels;
-uniform ivec2 u_target_pixels;
-layout(location = 0) out vec4 out_code;
-
-void main() {
-    ivec2 pixel = ivec2(gl_FragCoord.xy);
-    ivec2 texel = clamp(((2 * pixel + 1) * u_surface_texels) / (2 * u_target_pixels), ivec2(0), u_surface_texels - 1);
-    vec3 counts = texelFetch(u_counts, texel, 0).rgb;
-    uvec3 codes = sd_encode(counts, pixel);
-    float levels = float((1 << sd_output_bits) - 1);
-    out_code = vec4(vec3(codes) / levels, 1.0);
-}
-"""
+#: Uniforms of the magnify pass that come from the display's final pass.
+_ENCODING_UNIFORMS = ("sd_output_bits", "sd_dither", "sd_viewport_height")
+#: Texture unit of the texel grid's counts.
+_COUNTS_UNIT = 0
 
 
 class TexelGridPresenter:
@@ -59,8 +52,7 @@ class TexelGridPresenter:
         self.ctx = ctx
         self.enabled = bool(enabled)
         self._targets: dict[tuple[int, int], tuple[Any, Any, Any]] = {}
-        self._program: Any = None
-        self._vao: Any = None
+        self._program: FullscreenPass | None = None
         self._encoding: dict[tuple[int, int, int], dict[str, int]] = {}
 
     def mode_for(self, scene: Any, framebuffer: Any) -> str:
@@ -81,16 +73,10 @@ class TexelGridPresenter:
             self._targets[size] = (codes, counts, self.ctx.framebuffer(color_attachments=[codes, counts]))
         return self._targets[size]
 
-    def _magnify_program(self) -> Any:
+    def _magnify_program(self) -> FullscreenPass:
         if self._program is None:
-            from surfacedisplay.display.final_pass import display_inverse_glsl
-            from surfacedisplay.render.gpu.source import GLSL_VERSION, build_program, compose
-
-            vertex = compose("fullscreen.vert.glsl")
-            fragment = f"#version {GLSL_VERSION}\n{display_inverse_glsl()}\n{_MAGNIFY_MAIN}"
-            self._program = build_program(self.ctx, vertex, fragment, "texel-grid magnify pass")
-            self._program["u_counts"].value = 0
-            self._vao = self.ctx.vertex_array(self._program, [])
+            self._program = FullscreenPass(self.ctx, "magnify.frag.glsl", label="texel-grid magnify pass")
+            self._program.set({"u_counts": _COUNTS_UNIT})
         return self._program
 
     def draw(self, scene: Any, framebuffer: Any, display_model: Any, output_bits: int, *, flare: bool = True) -> str:
@@ -113,8 +99,6 @@ class TexelGridPresenter:
         if mode == DIRECT:
             self.renderer.draw(scene, framebuffer, display=display_model, output_bits=output_bits, flare=flare)
             return mode
-        from surfacedisplay.display.final_pass import shader_inputs
-
         height, width = scene.shape
         _, counts, grid = self._grid_target((width, height))
         self.renderer.draw(scene, grid, display=display_model, output_bits=output_bits, flare=flare)
@@ -123,19 +107,13 @@ class TexelGridPresenter:
         key = (id(display_model), int(output_bits), int(target_h))
         if key not in self._encoding:
             uniforms = shader_inputs(display_model, output_bits=output_bits, viewport_height=target_h).uniforms
-            self._encoding[key] = {name: uniforms[name] for name in ("sd_output_bits", "sd_dither", "sd_viewport_height")}
-        values = {
-            **self._encoding[key],
-            "u_surface_texels": (int(width), int(height)),
-            "u_target_pixels": (int(target_w), int(target_h)),
-        }
-        for name, value in values.items():
-            if name in program:
-                program[name].value = value
-        counts.use(location=0)
+            self._encoding[key] = {name: uniforms[name] for name in _ENCODING_UNIFORMS}
+        program.set(self._encoding[key])
+        program.set(texel_grid_uniforms(scene.shape, (target_w, target_h)))
+        counts.use(location=_COUNTS_UNIT)
         framebuffer.use()
         self.ctx.viewport = (0, 0, target_w, target_h)
-        self._vao.render(vertices=3)
+        program.draw()
         return mode
 
     def release(self) -> None:
@@ -144,7 +122,6 @@ class TexelGridPresenter:
             for resource in (framebuffer, codes, counts):
                 resource.release()
         self._targets.clear()
-        for resource in (self._vao, self._program):
-            if resource is not None:
-                resource.release()
-        self._vao = self._program = None
+        if self._program is not None:
+            self._program.release()
+        self._program = None

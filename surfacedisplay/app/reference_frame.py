@@ -3,7 +3,8 @@
 :func:`reference_codes` renders a scene with
 :func:`surfacedisplay.render.reference.render` and takes it through the numpy
 final pass (:func:`surfacedisplay.display.final_pass.final_pass`) the way the
-GPU's ``final_pass.frag.glsl`` does: each pixel's screen point is its surface
+GPU's ``final_pass.frag.glsl`` does (:func:`frame_final_pass`, for any XYZ
+frame of the scene): each pixel's screen point is its surface
 texel's centre on the screen plane (relief not included: the LCD pixel is
 there), its view angles and the predicted screen flare come from the eye and
 the booth's median-cut lights (:func:`surfacedisplay.render.gpu.final.flare_lights`,
@@ -14,9 +15,15 @@ spread over a larger window as the renderer spreads it.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
+
+from surfacedisplay.display.final_pass import encode_counts, final_pass, predicted_flare_xyz, view_angles
+from surfacedisplay.render import reference
+from surfacedisplay.render.gpu.final import flare_lights
+from surfacedisplay.render.gpu.texel_grid import texel_of_pixel
 
 
 def screen_points_m(scene: Any) -> np.ndarray:
@@ -25,32 +32,33 @@ def screen_points_m(scene: Any) -> np.ndarray:
     return scene.pose.screen_points_world(s + scene.surface_offset_m[0], t + scene.surface_offset_m[1], 0.0)
 
 
-def texel_of_pixel(surface_shape: tuple[int, int], window_size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
-    """Surface texel (row, column) of every window pixel, by the GPU renderer's nearest-texel rule.
-
-    The rule, in OpenGL pixel coordinates (row 0 at the bottom), is
-    ``texel = ((2·p + 1)·S) // (2·W)`` per axis, the texel row then counted
-    from the top of the surface.
+def frame_final_pass(scene: Any, xyz: np.ndarray, display_model: Any, *, output_bits: int = 10, flare: bool = True) -> Any:
+    """The numpy final pass of an XYZ frame of a scene, one pixel per texel, as ``final_pass.frag.glsl`` takes it.
 
     Parameters
     ----------
-    surface_shape
-        (H_s, W_s) texels.
-    window_size
-        (W, H) pixels.
+    scene
+        The scene (its observer, pose and source).
+    xyz
+        (H, W, 3) absolute XYZ of the scene's texels, row 0 at the top.
+    display_model
+        The calibrated display model.
+    output_bits
+        Framebuffer depth (dithered below 10).
+    flare
+        Subtract the predicted screen flare.
 
     Returns
     -------
-    rows, cols : numpy.ndarray
-        (H,) texel rows of the window's rows (row 0 at the top) and (W,) texel columns.
+    surfacedisplay.display.final_pass.FinalPassResult
     """
-    texels_h, texels_w = surface_shape
-    width, height = window_size
-    x = np.arange(width)
-    cols = np.clip(((2 * x + 1) * texels_w) // (2 * width), 0, texels_w - 1)
-    y_gl = height - 1 - np.arange(height)
-    grid_y = np.clip(((2 * y_gl + 1) * texels_h) // (2 * height), 0, texels_h - 1)
-    return texels_h - 1 - grid_y, cols
+    points = screen_points_m(scene)
+    normal = scene.pose.normal_world
+    x_axis = scene.pose.rotation[:, 0]
+    theta, phi = view_angles(points, normal, x_axis, scene.observer_m)
+    lights = flare_lights(scene) if flare else None
+    flare_xyz = None if lights is None else predicted_flare_xyz(points, normal, scene.observer_m, lights)
+    return final_pass(np.asarray(xyz, dtype=float), theta, phi, display_model, flare_xyz=flare_xyz, output_bits=output_bits)
 
 
 def reference_codes(
@@ -76,7 +84,7 @@ def reference_codes(
     window_size
         (W, H) of the window the frame fills; None for one pixel per texel.
         The texels' counts are spread over the window by the renderer's
-        nearest-texel rule (:func:`texel_of_pixel`) and encoded per window
+        nearest-texel rule (:func:`surfacedisplay.render.gpu.texel_grid.texel_of_pixel`) and encoded per window
         pixel (the dither counted from the window's top row).
 
     Returns
@@ -85,24 +93,9 @@ def reference_codes(
         ``codes`` is (H, W, 3) uint16, row 0 at the top; with ``window_size``
         every field is per window pixel.
     """
-    from surfacedisplay.display.final_pass import final_pass, predicted_flare_xyz, view_angles
-    from surfacedisplay.render import reference
-    from surfacedisplay.render.gpu.final import flare_lights
-
-    xyz = reference.render(scene)
-    points = screen_points_m(scene)
-    normal = scene.pose.normal_world
-    x_axis = scene.pose.rotation[:, 0]
-    theta, phi = view_angles(points, normal, x_axis, scene.observer_m)
-    lights = flare_lights(scene) if flare else None
-    flare_xyz = None if lights is None else predicted_flare_xyz(points, normal, scene.observer_m, lights)
-    result = final_pass(xyz, theta, phi, display_model, flare_xyz=flare_xyz, output_bits=output_bits)
+    result = frame_final_pass(scene, reference.render(scene), display_model, output_bits=output_bits, flare=flare)
     if window_size is None or tuple(window_size) == (scene.shape[1], scene.shape[0]):
         return result
-    from dataclasses import replace
-
-    from surfacedisplay.display.final_pass import encode_counts
-
     rows, cols = texel_of_pixel(scene.shape, window_size)
     counts = result.counts[rows[:, None], cols[None, :]]
     return replace(

@@ -20,7 +20,6 @@ the numpy array), columns from the left.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from importlib import resources
 
 import numpy as np
 
@@ -302,7 +301,3 @@ def shader_inputs(
     lut = np.ascontiguousarray(model.monotone_lut.T[None, :, :].astype(np.float32))
     return ShaderInputs(uniforms=uniforms, lut_texture=lut)
 
-
-def display_inverse_glsl() -> str:
-    """Source of ``display_inverse.glsl`` (package data of :mod:`surfacedisplay.render`)."""
-    return resources.files("surfacedisplay.render").joinpath("shaders/display_inverse.glsl").read_text(encoding="utf-8")

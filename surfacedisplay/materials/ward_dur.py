@@ -46,7 +46,8 @@ from surfacedisplay.geometry.frames import normalize, orthonormal_basis
 ALPHA_MIN = 1e-4
 #: Floor of cosθ_i·cosθ_o in the BRDF denominator (grazing clamp).
 COS_PRODUCT_MIN = 1e-6
-_C2_MIN = 1e-12
+#: Floor of cos²θ_h in tan²θ_h = (1 - cos²θ_h) / cos²θ_h (half vectors in the surface plane).
+C2_MIN = 1e-12
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -63,7 +64,7 @@ def _lobe_from_cosines(cos_i: np.ndarray, cos_o: np.ndarray, cos_h: np.ndarray, 
     a2 = clamp_alpha(alpha) ** 2
     above = (cos_i > 0.0) & (cos_o > 0.0) & (cos_h > 0.0)
     c2 = np.clip(cos_h, 0.0, 1.0) ** 2
-    tan2 = (1.0 - c2) / np.maximum(c2, _C2_MIN)
+    tan2 = (1.0 - c2) / np.maximum(c2, C2_MIN)
     lobe = np.exp(-tan2 / a2) / (4.0 * np.pi * a2 * np.maximum(cos_i * cos_o, COS_PRODUCT_MIN))
     return np.where(above, lobe, 0.0)
 
@@ -142,8 +143,8 @@ def half_vector_pdf(normal: np.ndarray, h: np.ndarray, alpha: np.ndarray | float
     a2 = clamp_alpha(alpha) ** 2
     c = _dot(np.asarray(normal, dtype=float), np.asarray(h, dtype=float))
     c2 = np.clip(c, 0.0, 1.0) ** 2
-    tan2 = (1.0 - c2) / np.maximum(c2, _C2_MIN)
-    pdf = np.exp(-tan2 / a2) / (np.pi * a2 * np.maximum(c2 * np.abs(c), _C2_MIN**1.5))
+    tan2 = (1.0 - c2) / np.maximum(c2, C2_MIN)
+    pdf = np.exp(-tan2 / a2) / (np.pi * a2 * np.maximum(c2 * np.abs(c), C2_MIN**1.5))
     return np.where(c > 0.0, pdf, 0.0)
 
 

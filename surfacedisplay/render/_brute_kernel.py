@@ -10,9 +10,8 @@ import math
 import numba
 import numpy as np
 
-from surfacedisplay.materials.ward_dur import ALPHA_MIN, COS_PRODUCT_MIN
+from surfacedisplay.materials.ward_dur import ALPHA_MIN, C2_MIN, COS_PRODUCT_MIN
 
-_C2_MIN = 1e-12
 #: Sub-samples per texel side: at most this many.
 MAX_SUBDIVISION = 256
 #: Lobe exponent beyond which a texel's specular contribution is dropped (e^-60).
@@ -40,7 +39,7 @@ def ward_lobe(n, wi0, wi1, wi2, wo, alpha):  # pragma: no cover - compiled
         return 0.0
     a = max(alpha, ALPHA_MIN)
     c2 = min(c * c, 1.0)
-    tan2 = (1.0 - c2) / max(c2, _C2_MIN)
+    tan2 = (1.0 - c2) / max(c2, C2_MIN)
     return math.exp(-tan2 / (a * a)) / (4.0 * math.pi * a * a * max(cos_i * cos_o, COS_PRODUCT_MIN))
 
 

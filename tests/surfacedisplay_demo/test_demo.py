@@ -24,7 +24,7 @@ def _short_protocol(folder: Path) -> Path:
 
 
 @pytest.fixture(scope="module")
-def demo(tmp_path_factory):
+def demo(tmp_path_factory, gl_context):  # GPU-rendered: needs (and is skipped without) an OpenGL 4.3 context
     folder = tmp_path_factory.mktemp("demo")
     lines: list[str] = []
     summary = run_demo(folder / "out", subjects=1, renderer="gpu", protocol_path=_short_protocol(folder),

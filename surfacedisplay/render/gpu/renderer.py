@@ -13,14 +13,18 @@ changes and kept otherwise:
   map's horizon, doing the work the effect analysis spares its own variant).
 
 A frame is one full-screen triangle through the scene's shader variant
-(:func:`~surfacedisplay.render.gpu.variants.variant_for`); programs are
+(:func:`~surfacedisplay.render.gpu.variants.variant_for`), a
+:class:`~surfacedisplay.render.gpu.program.FullscreenPass`; programs are
 compiled once per variant and cached. Poses, the eye, the source's spectrum
 and luminance, settings and exposure are uniforms: changing them never
-recompiles. A scene whose source is off is a cleared target (no pass runs).
+recompiles. Uniforms are set strictly: a name no variant of the shader
+declares is an error; one the variant's defines compile out is skipped. A
+scene whose source is off is a cleared target (no pass runs).
 
 One fragment per surface texel when the target has the surface's size (the
-reference's layout); at another size each fragment takes its nearest texel,
-so a magnified frame is the 1:1 frame with pixels repeated.
+reference's layout); at another size each fragment takes its nearest texel
+(:mod:`~surfacedisplay.render.gpu.texel_grid`), so a magnified frame is the
+1:1 frame with pixels repeated.
 """
 
 from __future__ import annotations
@@ -36,6 +40,8 @@ from surfacedisplay.errors import InputError
 from surfacedisplay.render.effects import Effect
 from surfacedisplay.render.gpu import source as glsl
 from surfacedisplay.render.gpu import uniforms as uni
+from surfacedisplay.render.gpu.constants import FIS_SAMPLES_BINDING, LIGHTS_BINDING, MAX_FIS_SAMPLES, MAX_LIGHTS
+from surfacedisplay.render.gpu.program import FullscreenPass
 from surfacedisplay.render.gpu.uploads import (
     check_map_dtype,
     upload_horizon,
@@ -60,10 +66,6 @@ SURFACE_SAMPLERS = {
     "u_horizon": 6,
     "u_seen_mask": 7,
 }
-#: Median-cut lights the shader's uniform block holds (surface.frag.glsl SD_MAX_LIGHTS).
-MAX_LIGHTS = 512
-#: FIS samples per pixel the shader's uniform block holds (SD_MAX_FIS_SAMPLES).
-MAX_FIS_SAMPLES = 1024
 #: Texture units of the final pass.
 FINAL_SAMPLERS = {"u_xyz": 0, "sd_lut": 1}
 
@@ -141,6 +143,23 @@ def _current_context(method):
     return wrapper
 
 
+def final_pass_program(ctx) -> FullscreenPass:
+    """The display's final pass (``final_pass.frag.glsl``) on a context, its samplers on :data:`FINAL_SAMPLERS`.
+
+    Parameters
+    ----------
+    ctx
+        A moderngl context (current).
+
+    Returns
+    -------
+    FullscreenPass
+    """
+    shader = FullscreenPass(ctx, "final_pass.frag.glsl")
+    shader.set(FINAL_SAMPLERS)
+    return shader
+
+
 def _check_size(size: tuple[int, int] | None) -> tuple[int, int] | None:
     if size is None:
         return None
@@ -172,14 +191,19 @@ class GpuRenderer:
         releases Python's GIL (:meth:`surfacedisplay.app.window.LiveWindow.finish`),
         so the next pass's draw call does not hold the GIL while the GL
         catches up, and the device threads keep stamping samples.
+    activate
+        Make ``ctx`` current for each call (and restore the previous current
+        context afterwards). Default: True for the renderer's own headless
+        context, False for a context passed in (a window's is the caller's to
+        keep current); pass True for a shared headless context.
 
     Notes
     -----
-    A renderer that owns its (standalone) context makes it current for each
-    call and restores the previous current context afterwards, so several
-    renderers can live in one process. To create GL objects of your own on
-    ``renderer.ctx`` (a framebuffer for :meth:`draw`), activate it first:
-    ``with renderer.activate(): ...``.
+    A renderer that activates its (standalone) context makes it current for
+    each call and restores the previous current context afterwards, so
+    several renderers and contexts can live in one process. To create GL
+    objects of your own on ``renderer.ctx`` (a framebuffer for :meth:`draw`),
+    activate it first: ``with renderer.activate(): ...``.
 
     Examples
     --------
@@ -194,20 +218,20 @@ class GpuRenderer:
         *,
         map_dtype: str = "f4",
         after_pass: Callable[[], None] | None = None,
+        activate: bool | None = None,
     ) -> None:
         from surfacedisplay.render.gpu.context import create_headless_context, describe
 
+        self.size = _check_size(size)
+        self.map_dtype = check_map_dtype(map_dtype)
         self._owns_context = ctx is None
+        self._activates = True if ctx is None else bool(activate)
         self._released = False
         self._depth = 0
         self.ctx = create_headless_context() if ctx is None else ctx
-        self.size = _check_size(size)
-        self.map_dtype = check_map_dtype(map_dtype)
         self.after_pass = after_pass
-        self._programs: dict[Variant, Any] = {}
-        self._vaos: dict[Variant, Any] = {}
-        self._final_program: Any = None
-        self._final_vao: Any = None
+        self._programs: dict[Variant, FullscreenPass] = {}
+        self._final_program: FullscreenPass | None = None
         self._surface = _Slot()
         self._horizon = _Slot()
         self._pyramid = _Slot()
@@ -237,7 +261,7 @@ class GpuRenderer:
     def _activated(self):
         # glcontext keeps one saved context per context object, so nested
         # enters would un-current it on the inner exit: enter only once.
-        if not self._owns_context or self._released or self._depth > 0:
+        if not self._activates or self._released or self._depth > 0:
             self._depth += 1
             try:
                 yield
@@ -270,7 +294,7 @@ class GpuRenderer:
     def _release_resources(self) -> None:
         for slot in (self._surface, self._horizon, self._pyramid, self._lut, self._mask, self._fis_buffer, self._lights, self._variant):
             slot.release()
-        for resource in [self._light_buffer, self._dummy_mask, self._final_program, self._final_vao]:
+        for resource in [self._light_buffer, self._dummy_mask, self._final_program]:
             if resource is not None:
                 resource.release()
         for texture, framebuffer in self._targets.values():
@@ -279,10 +303,9 @@ class GpuRenderer:
         for code, counts, framebuffer in self._final_targets.values():
             for resource in (framebuffer, code, counts):
                 resource.release()
-        for resource in list(self._vaos.values()) + list(self._programs.values()):
-            resource.release()
+        for shader in self._programs.values():
+            shader.release()
         self._programs.clear()
-        self._vaos.clear()
 
     # -- programs -------------------------------------------------------------------------
     @property
@@ -306,8 +329,8 @@ class GpuRenderer:
         return glsl.compose("surface.frag.glsl", variant.defines, KNOWN_DEFINES)
 
     @_current_context
-    def program(self, variant: Variant):
-        """The compiled program of a variant (compiled on first use, then cached).
+    def program(self, variant: Variant) -> FullscreenPass:
+        """The compiled surface pass of a variant (compiled on first use, then cached).
 
         Parameters
         ----------
@@ -316,23 +339,22 @@ class GpuRenderer:
 
         Returns
         -------
-        moderngl.Program
+        FullscreenPass
+            ``name in`` it tells whether the variant uses a uniform;
+            ``.program`` is the moderngl program.
 
         Raises
         ------
         ShaderCompileError
-            With the numbered source, if the variant fails to compile.
+            With the numbered source, if the variant fails to compile (or
+            declares a uniform it does not use).
         """
-        program = self._programs.get(variant)
-        if program is None:
-            vertex = glsl.compose("fullscreen.vert.glsl")
-            program = glsl.build_program(self.ctx, vertex, self.fragment_source(variant), f"surface.frag.glsl [{variant.name}]")
-            for name, unit in SURFACE_SAMPLERS.items():
-                if name in program:
-                    program[name].value = unit
-            self._programs[variant] = program
-            self._vaos[variant] = self.ctx.vertex_array(program, [])
-        return program
+        shader = self._programs.get(variant)
+        if shader is None:
+            shader = FullscreenPass(self.ctx, "surface.frag.glsl", variant.defines, KNOWN_DEFINES, label=f"surface.frag.glsl [{variant.name}]")
+            shader.set(SURFACE_SAMPLERS)
+            self._programs[variant] = shader
+        return shader
 
     def variant_for(self, scene: "Scene") -> Variant:
         """The scene's variant (cached while its maps, source and settings stay the same)."""
@@ -395,7 +417,7 @@ class GpuRenderer:
         if Effect.LIGHT_ON not in variant.effects:
             return
         width, height = framebuffer.size
-        program = self.program(variant)
+        shader = self.program(variant)
         distance, use_mask = uni.seen_test(scene, self._surface_height_range(scene))
         resources = self._scene_resources(scene, variant, use_mask)
         values = uni.frame_uniforms(scene, (width, height), use_mask, distance, exposure)
@@ -408,9 +430,7 @@ class GpuRenderer:
         values["u_pyramid_max_level"] = pyramid.max_level
         values["u_pyramid_texel_size"] = (1.0 / pyramid.texture.width, 1.0 / pyramid.texture.height)
         values["u_pyramid_image_texels"] = tuple(float(v) for v in pyramid.image_texels)
-        for name, value in values.items():
-            if name in program:
-                program[name].value = value
+        shader.set(values)
         surface = resources["surface"]
         textures = {
             "u_height": surface.height,
@@ -423,16 +443,16 @@ class GpuRenderer:
             "u_seen_mask": resources["mask"],
         }
         for name, texture in textures.items():
-            if name in program and texture is not None:
+            if shader.uses(name):
                 texture.use(location=SURFACE_SAMPLERS[name])
-        self._light_buffer.bind_to_uniform_block(binding=0)
+        self._light_buffer.bind_to_uniform_block(binding=LIGHTS_BINDING)
         if Effect.NARROW_LOBES in variant.effects:
             samples = scene.settings.fis_samples
             if samples > MAX_FIS_SAMPLES:
                 raise InputError(f"GPU renderer: at most {MAX_FIS_SAMPLES} FIS samples, the scene asks for {samples}")
-            self._fis_buffer.get((samples,), lambda: self._samples_buffer(samples)).bind_to_uniform_block(binding=1)
+            self._fis_buffer.get((samples,), lambda: self._samples_buffer(samples)).bind_to_uniform_block(binding=FIS_SAMPLES_BINDING)
         self.ctx.viewport = (0, 0, width, height)
-        self._vaos[variant].render(vertices=3)
+        shader.draw()
 
     def _samples_buffer(self, n_samples: int):
         buffer = self.ctx.buffer(reserve=MAX_FIS_SAMPLES * 16)
@@ -531,15 +551,9 @@ class GpuRenderer:
         return np.ascontiguousarray(data[::-1, :, :3])
 
     # -- the display's final pass ---------------------------------------------------------------
-    def _final_program_get(self):
+    def _final_program_get(self) -> FullscreenPass:
         if self._final_program is None:
-            vertex = glsl.compose("fullscreen.vert.glsl")
-            fragment = glsl.compose("final_pass.frag.glsl")
-            self._final_program = glsl.build_program(self.ctx, vertex, fragment, "final_pass.frag.glsl")
-            for name, unit in FINAL_SAMPLERS.items():
-                if name in self._final_program:
-                    self._final_program[name].value = unit
-            self._final_vao = self.ctx.vertex_array(self._final_program, [])
+            self._final_program = final_pass_program(self.ctx)
         return self._final_program
 
     def _final_pass(self, scene, xyz_texture, framebuffer, display, output_bits, dither, flare) -> None:
@@ -550,11 +564,8 @@ class GpuRenderer:
         program = self._final_program_get()
         width, height = framebuffer.size
         inputs = final_pass_inputs(scene, display, output_bits=output_bits, dither=dither, viewport_height=height, flare=flare)
-        values = dict(inputs.uniforms)
-        values.update(uni.final_pass_geometry(scene, (width, height)))
-        for name, value in values.items():
-            if name in program:
-                program[name].value = value
+        program.set(inputs.uniforms)
+        program.set(uni.final_pass_geometry(scene, (width, height)))
 
         def build_lut():
             texture = self.ctx.texture((inputs.lut_texture.shape[1], 1), 3, inputs.lut_texture.tobytes(), dtype="f4")
@@ -566,7 +577,7 @@ class GpuRenderer:
         lut.use(location=FINAL_SAMPLERS["sd_lut"])
         framebuffer.use()
         self.ctx.viewport = (0, 0, width, height)
-        self._final_vao.render(vertices=3)
+        program.draw()
 
     @_current_context
     def render_counts(

@@ -1,14 +1,23 @@
 """GLSL sources shipped as package data, composed with ``#define`` s and ``#include`` s.
 
 Shaders live in ``surfacedisplay/render/shaders/*.glsl``. A program's source
-is ``#version 430 core``, then one ``#define NAME VALUE`` per define, then the
-entry file with every ``#include "file.glsl"`` line replaced by that file
-(each file at most once). Defines are checked against the allowed names: an
-unknown one is an error, so a misspelt effect cannot silently compile the
-wrong variant. A compile or link error is raised as
-:class:`ShaderCompileError`, whose message is one summary line followed by
-the composed source with line numbers (the lines the compiler complains
-about marked ``>>``).
+is ``#version 430 core``, then one ``#define`` per shared constant
+(:data:`surfacedisplay.render.gpu.constants.SHADER_CONSTANTS`: the limits and
+constants Python and GLSL share, defined once in Python), then one
+``#define NAME VALUE`` per define, then the entry file with every
+``#include "file.glsl"`` line replaced by that file (each file at most
+once). Defines are checked against the allowed names: an unknown one is an
+error, so a misspelt effect cannot silently compile the wrong variant. A
+compile or link error is raised as :class:`ShaderCompileError`, whose
+message is one summary line followed by the composed source with line
+numbers (the lines the compiler complains about marked ``>>``).
+
+:func:`declared_uniforms` runs the preprocessor's conditionals
+(``#if``/``#ifdef``/``#elif``/``#else`` with ``defined``, integer macros and
+C operators) over a composed source and lists the uniforms it declares: the
+uniforms of *that* variant, each declared under the same conditions as the
+code that reads it. :func:`uniforms_anywhere` lists every uniform an entry
+file declares under any defines.
 """
 
 from __future__ import annotations
@@ -17,7 +26,9 @@ import re
 from collections.abc import Iterable, Mapping
 from importlib import resources
 
-from surfacedisplay.errors import SurfaceDisplayError, InputError
+from surfacedisplay.config.suggest import did_you_mean
+from surfacedisplay.errors import InputError, SurfaceDisplayError
+from surfacedisplay.render.gpu.constants import SHADER_CONSTANTS, glsl_literal
 
 GLSL_VERSION = "430 core"
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
@@ -81,7 +92,7 @@ def compose(entry: str, defines: Mapping[str, object] | None = None, allowed: It
     defines
         Name -> value (``None`` or ``""`` for a bare ``#define NAME``).
     allowed
-        Names that may be defined; any other is refused.
+        Names that may be defined; any other (a shared constant included) is refused.
 
     Returns
     -------
@@ -95,16 +106,196 @@ def compose(entry: str, defines: Mapping[str, object] | None = None, allowed: It
     """
     allowed = frozenset(allowed)
     lines = [f"#version {GLSL_VERSION}"]
+    lines.extend(f"#define {name} {glsl_literal(value)}" for name, value in SHADER_CONSTANTS.items())
     for name, value in (defines or {}).items():
-        if name not in allowed:
+        if name not in allowed or name in SHADER_CONSTANTS:
             known = ", ".join(sorted(allowed)) or "none"
-            raise InputError(f"shader {entry}: unknown define {name!r} (known: {known})")
+            raise InputError(f"shader {entry}: unknown define {name!r} (known: {known}){did_you_mean(name, allowed)}")
         text = "" if value is None else str(value)
         if not _DEFINE_NAME.match(name) or not _DEFINE_VALUE.match(text):
             raise InputError(f"shader {entry}: malformed define {name}={text!r}")
         lines.append(f"#define {name} {text}".rstrip())
     lines.extend(_expand(entry, set(), ()))
     return "\n".join(lines) + "\n"
+
+
+_DIRECTIVE = re.compile(r"^\s*#\s*(\w+)\s*(.*?)\s*$")
+_UNIFORM = re.compile(r"^\s*uniform\s+\w+\s+(\w+)\s*(?:\[[^\]]*\])?\s*;\s*$")
+_UNIFORM_BLOCK = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?uniform\s+\w+\s*\{?\s*$")
+_TOKEN = re.compile(r"\s*(?:(\d+)\b|([A-Za-z_]\w*)|(&&|\|\||==|!=|<=|>=|<<|>>|[!<>()+\-*/%]))")
+#: Binary operators of #if expressions, by precedence (C's, lowest first).
+_BINARY = (
+    {"||": lambda a, b: int(bool(a) or bool(b))},
+    {"&&": lambda a, b: int(bool(a) and bool(b))},
+    {"==": lambda a, b: int(a == b), "!=": lambda a, b: int(a != b)},
+    {"<": lambda a, b: int(a < b), ">": lambda a, b: int(a > b), "<=": lambda a, b: int(a <= b), ">=": lambda a, b: int(a >= b)},
+    {"<<": lambda a, b: a << b, ">>": lambda a, b: a >> b},
+    {"+": lambda a, b: a + b, "-": lambda a, b: a - b},
+    {"*": lambda a, b: a * b, "/": lambda a, b: int(a / b), "%": lambda a, b: a - b * int(a / b)},
+)
+
+
+def _code(line: str) -> str:
+    """A line without its ``//`` comment."""
+    return line.split("//", 1)[0]
+
+
+def _uniform_name(line: str) -> str | None:
+    """The name a ``uniform TYPE NAME;`` (or ``NAME[N];``) line declares; None for other lines and blocks."""
+    code = _code(line)
+    if not re.match(r"^\s*(?:layout\s*\([^)]*\)\s*)?uniform\b", code):
+        return None
+    match = _UNIFORM.match(code)
+    if match:
+        return match.group(1)
+    if _UNIFORM_BLOCK.match(code):
+        return None
+    raise InputError(f"shader: write one uniform per declaration, 'uniform TYPE NAME;' ({line.strip()!r})")
+
+
+class _Expression:
+    """Evaluates one ``#if`` expression: integers, ``defined``, macros (undefined ones are 0) and C operators."""
+
+    def __init__(self, text: str, macros: dict[str, str], depth: int = 0) -> None:
+        if depth > 32:
+            raise InputError(f"shader: macro expansion too deep in #if {text!r}")
+        self.text, self.macros, self.depth = text, macros, depth
+        self.tokens: list[str] = []
+        position = 0
+        while position < len(text.rstrip()):
+            match = _TOKEN.match(text, position)
+            if match is None:
+                raise InputError(f"shader: cannot evaluate #if {text!r} (only integers, defined and C operators)")
+            self.tokens.append(match.group(match.lastindex))
+            position = match.end()
+        self.position = 0
+
+    def value(self) -> int:
+        result = self._binary(0)
+        if self.position != len(self.tokens):
+            raise InputError(f"shader: cannot evaluate #if {self.text!r} (unexpected {self.tokens[self.position]!r})")
+        return result
+
+    def _peek(self) -> str | None:
+        return self.tokens[self.position] if self.position < len(self.tokens) else None
+
+    def _take(self, expected: str | None = None) -> str:
+        token = self._peek()
+        if token is None or (expected is not None and token != expected):
+            raise InputError(f"shader: cannot evaluate #if {self.text!r} (expected {expected or 'more'})")
+        self.position += 1
+        return token
+
+    def _binary(self, level: int) -> int:
+        if level == len(_BINARY):
+            return self._unary()
+        left = self._binary(level + 1)
+        while self._peek() in _BINARY[level]:
+            operator = _BINARY[level][self._take()]
+            left = operator(left, self._binary(level + 1))
+        return left
+
+    def _unary(self) -> int:
+        token = self._take()
+        if token == "!":
+            return int(not self._unary())
+        if token == "-":
+            return -self._unary()
+        if token == "(":
+            inner = self._binary(0)
+            self._take(")")
+            return inner
+        if token.isdigit():
+            return int(token)
+        if token == "defined":
+            parenthesised = self._peek() == "("
+            if parenthesised:
+                self._take("(")
+            name = self._take()
+            if parenthesised:
+                self._take(")")
+            return int(name in self.macros)
+        if token in self.macros:
+            return _Expression(self.macros[token] or "0", self.macros, self.depth + 1).value()
+        if token[0].isalpha() or token[0] == "_":
+            return 0
+        raise InputError(f"shader: cannot evaluate #if {self.text!r} (unexpected {token!r})")
+
+
+def declared_uniforms(source: str) -> dict[str, int]:
+    """The uniforms a composed source declares once its conditionals are evaluated.
+
+    Runs ``#define``/``#undef`` and ``#if``/``#ifdef``/``#ifndef``/``#elif``/
+    ``#else``/``#endif`` like the GLSL preprocessor (``#error`` and other
+    directives are left to the compiler) and collects the ``uniform TYPE
+    NAME;`` lines of the branches taken; uniform blocks are not listed.
+
+    Parameters
+    ----------
+    source
+        A source from :func:`compose`.
+
+    Returns
+    -------
+    dict
+        Uniform name -> 1-based line of its declaration.
+    """
+    macros: dict[str, str] = {}
+    stack: list[list[bool]] = []  # per open #if: [parent active, a branch taken, this branch active]
+    declared: dict[str, int] = {}
+    for number, line in enumerate(source.splitlines(), start=1):
+        active = not stack or stack[-1][2]
+        directive = _DIRECTIVE.match(_code(line))
+        if directive is None:
+            name = _uniform_name(line) if active else None
+            if name is not None:
+                declared[name] = number
+            continue
+        word, rest = directive.groups()
+        if word in ("if", "ifdef", "ifndef"):
+            if not active:
+                taken = False
+            elif word == "if":
+                taken = bool(_Expression(rest, macros).value())
+            else:
+                taken = (rest.split()[0] in macros) == (word == "ifdef")
+            stack.append([active, taken, taken])
+        elif word in ("elif", "else", "endif"):
+            if not stack:
+                raise InputError(f"shader: line {number}: #{word} without #if")
+            parent, taken, _ = stack[-1]
+            if word == "endif":
+                stack.pop()
+            elif word == "else":
+                stack[-1] = [parent, True, parent and not taken]
+            else:
+                branch = parent and not taken and bool(_Expression(rest, macros).value())
+                stack[-1] = [parent, taken or branch, branch]
+        elif active and word == "define":
+            name, _, value = rest.partition(" ")
+            if "(" in name:
+                raise InputError(f"shader: line {number}: function-like macros are not supported ({name})")
+            macros[name] = value.strip()
+        elif active and word == "undef":
+            macros.pop(rest.split()[0], None)
+    if stack:
+        raise InputError("shader: #if without #endif")
+    return declared
+
+
+def uniforms_anywhere(entry: str) -> frozenset[str]:
+    """Every uniform an entry file and its includes declare, under any defines.
+
+    Parameters
+    ----------
+    entry
+        Entry file name (``surface.frag.glsl``, ...).
+
+    Returns
+    -------
+    frozenset of str
+    """
+    return frozenset(name for line in _expand(entry, set(), ()) if (name := _uniform_name(line)) is not None)
 
 
 def numbered(source: str, marked: Iterable[int] = ()) -> str:

@@ -13,12 +13,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from surfacedisplay.render.gpu.constants import SPECULAR_MODE_CODES
+from surfacedisplay.render.gpu.texel_grid import texel_grid_uniforms
+
 if TYPE_CHECKING:  # pragma: no cover
     from surfacedisplay.lighting import MedianCutLights
     from surfacedisplay.render.scene import Scene
 
-#: Integer codes of RenderSettings.specular in the shader (SD_MODE_*).
-SPECULAR_MODE_CODES = {"hybrid": 0, "median_cut": 1, "fis": 2}
 #: Relative float32 rounding the seen test must stay clear of (a generous multiple of 2^-24).
 SEEN_RELATIVE_TOLERANCE = 2e-7
 #: Absolute floor of that band, metres (the reference's own float64 rounding is far below).
@@ -35,12 +36,12 @@ def _vec(values) -> tuple[float, ...]:
 
 
 def surface_placement(scene: "Scene", target_pixels: tuple[int, int]) -> dict:
-    """Uniforms placing the surface on the screen and fragments on texels.
+    """Uniforms of ``texel_grid.glsl`` and ``surface_placement.glsl``: fragments on texels, texels on the screen.
 
     Parameters
     ----------
     scene
-        The scene.
+        The scene (its maps' size and texel pitch, its surface offset and pose).
     target_pixels
         (W, H) of the render target.
 
@@ -50,18 +51,19 @@ def surface_placement(scene: "Scene", target_pixels: tuple[int, int]) -> dict:
         ``u_surface_texels``, ``u_target_pixels``, ``u_texel_size_m``,
         ``u_surface_origin_m`` and ``u_screen_rotation``.
     """
-    h, w = scene.shape
     dx, dy = scene.surface.texel_size_m
     width_m, height_m = scene.surface.size_m
     s0 = scene.surface_offset_m[0] - 0.5 * width_m
     t0 = scene.surface_offset_m[1] + 0.5 * height_m
-    return {
-        "u_surface_texels": (int(w), int(h)),
-        "u_target_pixels": (int(target_pixels[0]), int(target_pixels[1])),
-        "u_texel_size_m": (float(dx), float(dy)),
-        "u_surface_origin_m": (float(s0), float(t0)),
-        "u_screen_rotation": column_major(scene.pose.rotation),
-    }
+    uniforms: dict = dict(texel_grid_uniforms(scene.shape, target_pixels))
+    uniforms.update(
+        {
+            "u_texel_size_m": (float(dx), float(dy)),
+            "u_surface_origin_m": (float(s0), float(t0)),
+            "u_screen_rotation": column_major(scene.pose.rotation),
+        }
+    )
+    return uniforms
 
 
 def seen_test(scene: "Scene", height_range_m: tuple[float, float]) -> tuple[float, bool]:

@@ -3,15 +3,17 @@
 // Target XYZ (Y in cd/m2) of a pixel -> screen flare subtracted -> Eq. 1 of
 // ImpastoR inverted at the pixel's own view angles (black and fall-off),
 // headroom and gamut policy -> 11-bit counts through the inverse LUTs ->
-// framebuffer codes, 10 bit, or 8 bit with ordered dithering. The numpy
-// reference is surfacedisplay/display/final_pass.py; the two agree within one
-// count (tests/surfacedisplay/display/test_final_pass_gl.py).
+// framebuffer codes, 10 bit, or 8 bit with ordered dithering
+// (display_encode.glsl). The numpy reference is
+// surfacedisplay/display/final_pass.py; the two agree within one count
+// (tests/surfacedisplay/display/test_final_pass_gl.py).
 //
-// Include this text after the #version line (GLSL 3.30 or later). It declares
-// only uniforms prefixed sd_ and functions prefixed sd_. Define
-// SD_MAX_FLARE_LIGHTS before it to change the size of the light arrays (64).
-// surfacedisplay.display.final_pass.shader_inputs(model, ...) gives every
-// uniform value and the LUT texture below.
+// Compose it (surfacedisplay.render.gpu.source.compose): the sizes and
+// constants it shares with Python (SD_MAX_FLARE_LIGHTS, SD_LUT_SIZE,
+// SD_COUNT_MAX, SD_QUADRIC_TERMS, ...) are #defines injected from
+// surfacedisplay.render.gpu.constants. It declares only uniforms prefixed sd_
+// and functions prefixed sd_. surfacedisplay.display.final_pass.shader_inputs(model, ...)
+// gives every uniform value and the LUT texture below.
 //
 // Uniforms (set from the calibration's DisplayModel)
 //   mat3  sd_xyz_to_scalars       M^-1: XYZ above black -> on-axis scalars
@@ -21,11 +23,9 @@
 //   vec3  sd_black[5]             black XYZ quadric, same terms, per component
 //   float sd_headroom             on-axis peak fraction (0.8 = 320 of 400 cd/m2)
 //   int   sd_gamut_policy         0 clip per channel, 1 scale keeping hue
-//   sampler2D sd_lut              2048 x 1 RGB32F, NEAREST: the strictly increasing
+//   sampler2D sd_lut              SD_LUT_SIZE x 1 RGB32F, NEAREST: the strictly increasing
 //                                 forward LUTs (r, g, b channels), scalar at count i
-//   int   sd_output_bits          10 or 8 (any 1..16)
-//   int   sd_dither               1: ordered 8x8 Bayer dither before truncation
-//   int   sd_viewport_height      rows of the target, to count dither rows from the top
+//   sd_output_bits, sd_dither, sd_viewport_height   see display_encode.glsl
 // Screen flare from the booth's light points (median cut), optional:
 //   int   sd_flare_light_count    number of lights used (0 disables)
 //   vec3  sd_flare_light_position[SD_MAX_FLARE_LIGHTS]   world, metres
@@ -46,29 +46,22 @@
 //   vec3  sd_screen_flare(vec3 p, vec3 n, vec3 eye)                    -> flare XYZ
 //   vec3  sd_display_counts(vec3 xyz, vec3 flare, float theta, float phi,
 //                           out bool out_of_gamut, out vec3 deficit)   -> 11-bit counts
-//   uvec3 sd_encode(vec3 counts, ivec2 pixel)                          -> framebuffer codes
-// `pixel` is ivec2(gl_FragCoord.xy); dithering counts rows from the top of the
-// target (row = sd_viewport_height - 1 - pixel.y) so it matches the numpy image.
+//   sd_encode, sd_encode_normalised                                    see display_encode.glsl
 
-#ifndef SD_MAX_FLARE_LIGHTS
-#define SD_MAX_FLARE_LIGHTS 64
+#if !defined(SD_MAX_FLARE_LIGHTS) || !defined(SD_LUT_SIZE) || !defined(SD_COUNT_MAX) || !defined(SD_QUADRIC_TERMS) || !defined(SD_GAMUT_TOLERANCE) || !defined(SD_PI)
+#error "display_inverse.glsl needs the constants Python shares with it: compose it with surfacedisplay.render.gpu.source.compose"
 #endif
 
-#define SD_LUT_SIZE 2048
-#define SD_COUNT_MAX 2047.0
-#define SD_GAMUT_TOLERANCE 1e-6
+#include "display_encode.glsl"
 
 uniform mat3 sd_xyz_to_scalars;
 uniform vec3 sd_luminance_weights;
-uniform float sd_falloff[5];
+uniform float sd_falloff[SD_QUADRIC_TERMS];
 uniform float sd_falloff_min;
-uniform vec3 sd_black[5];
+uniform vec3 sd_black[SD_QUADRIC_TERMS];
 uniform float sd_headroom;
 uniform int sd_gamut_policy;
 uniform sampler2D sd_lut;
-uniform int sd_output_bits;
-uniform int sd_dither;
-uniform int sd_viewport_height;
 
 uniform int sd_flare_light_count;
 uniform vec3 sd_flare_light_position[SD_MAX_FLARE_LIGHTS];
@@ -188,7 +181,7 @@ vec3 sd_screen_flare(vec3 p, vec3 n, vec3 eye) {
             specular += sd_flare_kernel_norm * exp(-0.5 * x * x) * solid * sd_flare_light_xyz[i];
         }
     }
-    return sd_flare_rho / 3.14159265358979 * diffuse + specular;
+    return sd_flare_rho / SD_PI * diffuse + specular;
 }
 
 vec3 sd_display_counts(vec3 xyz, vec3 flare, float theta, float phi, out bool out_of_gamut, out vec3 deficit) {
@@ -203,26 +196,4 @@ vec3 sd_display_counts(vec3 xyz, vec3 flare, float theta, float phi, out bool ou
     }
     out_of_gamut = outside || too_oblique;
     return vec3(sd_lut_inverse(drive.r, 0), sd_lut_inverse(drive.g, 1), sd_lut_inverse(drive.b, 2));
-}
-
-// Bayer 8x8 index: bit-reverse of the interleaved bits of (x ^ y) and y.
-int sd_bayer8(ivec2 pixel) {
-    int x = pixel.x & 7;
-    int y = pixel.y & 7;
-    int xc = x ^ y;
-    return ((xc & 1) << 5) | ((y & 1) << 4) | ((xc & 2) << 2) | ((y & 2) << 1) | ((xc & 4) >> 1) | ((y & 4) >> 2);
-}
-
-uvec3 sd_encode(vec3 counts, ivec2 pixel) {
-    float levels = float((1 << sd_output_bits) - 1);
-    vec3 value = counts / SD_COUNT_MAX * levels;
-    vec3 code;
-    if (sd_dither != 0) {
-        ivec2 from_top = ivec2(pixel.x, sd_viewport_height - 1 - pixel.y);
-        float threshold = (float(sd_bayer8(from_top)) + 0.5) / 64.0;
-        code = floor(value + threshold);
-    } else {
-        code = floor(value + 0.5);
-    }
-    return uvec3(clamp(code, vec3(0.0), vec3(levels)));
 }

@@ -10,6 +10,10 @@
 // towards +y. Elevation uses atan(z, |xy|), which equals the reference's
 // asin(z) and stays accurate near the zenith in float32.
 
+#ifndef SD_PI
+#error "horizon.glsl needs SD_PI from Python: compose it with surfacedisplay.render.gpu.source.compose"
+#endif
+
 uniform sampler2DArray u_horizon;
 uniform int u_horizon_sectors;
 // RenderSettings.shadows: a value, so a uniform. A variant compiled with

@@ -15,7 +15,9 @@
 // computed here (exact float32; hardware filtering quantises them on most
 // GPUs): bilinear within a level, linear between levels.
 
-#define SD_PYRAMID_BORDER 3
+#ifndef SD_PYRAMID_BORDER
+#error "pyramid.glsl needs SD_PYRAMID_BORDER from Python (surfacedisplay.render.gpu.constants.PYRAMID_BORDER)"
+#endif
 
 uniform sampler2DArray u_pyramid;
 uniform int u_pyramid_max_level;

@@ -1,8 +1,8 @@
 // surface.frag.glsl -- the surface display's per-pixel rendering (paper section 3.5).
 //
 // The GPU twin of surfacedisplay/render/reference.py: for each fragment it
-// finds its surface texel (nearest texel centre; one fragment per texel when
-// the target has the surface's size), and computes in float32
+// finds its surface texel (nearest texel centre, texel_grid.glsl; one fragment
+// per texel when the target has the surface's size), and computes in float32
 //   * diffuse (Eq. 2-3) over the median-cut lights: E = sum_n (L_n/P_n) cos_i Omega_n,
 //     Omega_n = min(P_n (A/P) cos_l / d^2, 2 pi);
 //   * specular (Eq. 4) per unit rho_s: median cut, filtered importance
@@ -18,6 +18,9 @@
 // Compile-time constants (GpuRenderer passes them; any other define is refused):
 //   SD_CHANNELS            C, the channel count of the basis
 //   SD_SPECULAR_CHANNELS   1 (neutral rho_s) or C
+// and the limits and constants Python shares with the shaders (SD_MAX_LIGHTS,
+// SD_MAX_FIS_SAMPLES, SD_MODE_*, ...: surfacedisplay.render.gpu.constants),
+// which the composer injects.
 // Effects, one define each (surfacedisplay.render.effects.Effect); code for
 // an effect that is not defined is not compiled, so it never runs:
 //   LIGHT_ON        anything at all (without it the renderer only clears)
@@ -29,6 +32,13 @@
 //   TEXTURE_SHADING the normal-map fetch (else one constant normal)
 //   SHADOWS         horizon fetches per light and per sample
 //   TRACKED_VIEW    the view vector (the image depends on the eye position)
+// Derived here: SD_GLOSSY (BROAD_LOBES or NARROW_LOBES: a specular term that
+// can be non-zero) and SD_SHADED (DIFFUSE or SD_GLOSSY: a colour that can be
+// non-black). Code whose result a variant would not use is not compiled, and
+// every uniform is declared under the same conditions as the code that reads
+// it: a variant's program uses every uniform its source declares
+// (surfacedisplay.render.gpu.source.declared_uniforms lists them; the
+// renderer refuses to set any other).
 
 #if defined(SPECULAR) && !defined(TRACKED_VIEW)
 #error "SPECULAR needs TRACKED_VIEW: the specular term depends on the eye"
@@ -37,77 +47,93 @@
 #error "BROAD_LOBES, NARROW_LOBES and HYBRID need SPECULAR"
 #endif
 
+#if !defined(SD_MAX_LIGHTS) || !defined(SD_MAX_FIS_SAMPLES) || !defined(SD_LIGHTS_BINDING) || !defined(SD_FIS_SAMPLES_BINDING) || !defined(SD_MODE_HYBRID) || !defined(SD_MODE_MEDIAN_CUT) || !defined(SD_MODE_FIS) || !defined(SD_MAX_LIGHT_SOLID_ANGLE_SR) || !defined(SD_PARALLEL_TOLERANCE)
+#error "surface.frag.glsl needs the constants Python shares with it: compose it with surfacedisplay.render.gpu.source.compose"
+#endif
+
+#if defined(BROAD_LOBES) || defined(NARROW_LOBES)
+#define SD_GLOSSY
+#endif
+#if defined(DIFFUSE) || defined(SD_GLOSSY)
+#define SD_SHADED
+#endif
 #define SD_CHANNEL_LAYERS ((SD_CHANNELS + 3) / 4)
 #define SD_SPECULAR_LAYERS ((SD_SPECULAR_CHANNELS + 3) / 4)
-#define SD_MAX_LIGHT_SOLID_ANGLE_SR (2.0 * SD_PI)
-#define SD_MODE_HYBRID 0
-#define SD_MODE_MEDIAN_CUT 1
-#define SD_MODE_FIS 2
-// Uniform blocks (16 KiB each, the least every GL 4.3 driver offers): loads
-// with a loop index that is the same for all fragments are broadcasts, far
-// cheaper than storage-buffer loads on SIMD rasterisers such as llvmpipe.
-#define SD_MAX_LIGHTS 512
-#define SD_MAX_FIS_SAMPLES 1024
 
 #include "ward_dur.glsl"
-#include "horizon.glsl"
-#include "pyramid.glsl"
 
 layout(location = 0) out vec4 out_xyz;
 
-// where fragments land on the surface
-uniform ivec2 u_surface_texels;       // (W, H) of the maps
-uniform ivec2 u_target_pixels;        // (W, H) of the render target
-uniform vec2 u_texel_size_m;          // (dx, dy)
-uniform vec2 u_surface_origin_m;      // (s, t) of texel (0, 0)'s corner: offset - size / 2 (s), offset + size / 2 (t)
-uniform mat3 u_screen_rotation;       // columns: screen x, y, normal in the world
-uniform vec3 u_eye_rel_m;             // eye - screen centre, world
+// where fragments land on the surface (texel_grid.glsl: u_surface_texels, u_target_pixels)
+// and whether the eye sees them; material maps are texel (col, row) with row 0 at the top
+#ifdef LIGHT_ON
+#include "texel_grid.glsl"
 uniform float u_eye_plane_distance_m; // (eye - screen centre) . normal, float64 on the CPU
 uniform int u_use_seen_mask;          // 1: the eye is within rounding of the relief: use the float64 mask
 uniform sampler2D u_seen_mask;
-uniform float u_exposure;
-
-// material maps, texel (col, row) with row 0 at the top of the surface
 uniform sampler2D u_height;
+#endif
+
+// where the texels are (surface_placement.glsl: u_texel_size_m, u_surface_origin_m, u_screen_rotation)
+#ifdef SD_SHADED
+#include "surface_placement.glsl"
+uniform float u_exposure;
+uniform vec3 u_light_normal;
+#endif
+#if defined(SD_SHADED) && defined(TEXTURE_SHADING)
+uniform sampler2D u_normal;           // surface frame (x right, y up, z out)
+#elif defined(SD_SHADED)
+uniform vec3 u_constant_normal;       // the normal when it is the same everywhere
+#endif
+
+// reflectance maps and the source's channels
+#ifdef DIFFUSE
 uniform sampler2DArray u_rho_d;       // SD_CHANNEL_LAYERS RGBA layers
+#endif
+#ifdef SD_GLOSSY
 uniform sampler2DArray u_rho_s;       // SD_SPECULAR_LAYERS RGBA layers
 uniform sampler2D u_alpha;
-uniform sampler2D u_normal;           // surface frame (x right, y up, z out)
-uniform vec3 u_constant_normal;       // the normal when it is the same everywhere
-
-// the source
+uniform vec3 u_eye_rel_m;             // eye - screen centre, world
+uniform int u_specular_mode;
+uniform float u_fis_alpha_min;
+#endif
+#if defined(DIFFUSE) || (defined(SD_GLOSSY) && SD_SPECULAR_CHANNELS > 1)
 uniform vec3 u_channel_xyz[SD_CHANNELS];  // M_j S_j: XYZ per unit channel product
+#endif
+#if defined(SD_GLOSSY) && SD_SPECULAR_CHANNELS == 1
 uniform vec3 u_white_xyz;                 // sum_j M_j S_j (a neutral rho_s of 1)
+#endif
+
+// Uniform blocks (16 KiB each, the least every GL 4.3 driver offers): loads
+// with a loop index that is the same for all fragments are broadcasts, far
+// cheaper than storage-buffer loads on SIMD rasterisers such as llvmpipe.
+#if defined(DIFFUSE) || defined(BROAD_LOBES)
 uniform int u_light_count;
-layout(std140, binding = 0) uniform MedianCutLights {
+layout(std140, binding = SD_LIGHTS_BINDING) uniform MedianCutLights {
     vec4 sd_lights[2 * SD_MAX_LIGHTS];    // per light: (position - screen centre, L_n / P_n), (P_n A / P, 0, 0, 0)
 };
-layout(std140, binding = 1) uniform FisSamples {
+#endif
+#ifdef NARROW_LOBES
+#include "pyramid.glsl"
+layout(std140, binding = SD_FIS_SAMPLES_BINDING) uniform FisSamples {
     vec4 sd_fis_samples[SD_MAX_FIS_SAMPLES];  // per Hammersley point, float64 on the CPU (uniforms.fis_sample_terms)
 };
-uniform vec3 u_light_normal;
 uniform vec3 u_light_origin_rel_m;        // o_TL - screen centre
 uniform vec3 u_light_pinv_a;              // rows of pinv([l_A A, l_B B]) (Eq. 8)
 uniform vec3 u_light_pinv_b;
 uniform float u_light_area_term_m2;       // A / P
-
-// settings
 uniform int u_fis_samples;
 uniform float u_lod_bias;
-uniform int u_specular_mode;
-uniform float u_fis_alpha_min;
 uniform float u_fis_alpha_max;
+#endif
 
-ivec2 sd_texel_of_pixel(ivec2 pixel) {
-    // nearest texel of the fragment centre, as (col, row from the top)
-    ivec2 grid_texel = ((2 * pixel + 1) * u_surface_texels) / (2 * u_target_pixels);
-    grid_texel = clamp(grid_texel, ivec2(0), u_surface_texels - 1);
-    return ivec2(grid_texel.x, u_surface_texels.y - 1 - grid_texel.y);
-}
+#if defined(SHADOWS) && defined(SD_SHADED)
+#include "horizon.glsl"
 
 vec3 sd_to_screen_frame(vec3 world_direction) {
     return world_direction * u_screen_rotation;  // R^T d
 }
+#endif
 
 #ifdef NARROW_LOBES
 // Filtered importance sampling of the light image for one pixel (reference.specular_fis).
@@ -145,7 +171,7 @@ vec4 sd_specular_fis(vec3 p_rel, vec3 n, vec3 wo, float alpha, ivec2 texel) {
         float finer = 0.0;
         float unfiltered = 0.0;
         float denominator = dot(wi, u_light_normal);
-        if (cos_i > 0.0 && cos_o > 0.0 && o_h > 0.0 && abs(denominator) > 1e-12) {
+        if (cos_i > 0.0 && cos_o > 0.0 && o_h > 0.0 && abs(denominator) > SD_PARALLEL_TOLERANCE) {
             float distance_m = plane_numerator / denominator;
             float cos_l = -denominator;
             bool lit = distance_m > 0.0 && cos_l > 0.0;
@@ -232,7 +258,8 @@ void main() {
     if (!seen) {
         return;
     }
-    vec2 st = u_surface_origin_m + vec2((float(texel.x) + 0.5) * u_texel_size_m.x, -(float(texel.y) + 0.5) * u_texel_size_m.y);
+#ifdef SD_SHADED
+    vec2 st = sd_texel_centre_st(texel);
     vec3 p_rel = u_screen_rotation * vec3(st, height_m);
 #ifdef TEXTURE_SHADING
     vec3 n_local = texelFetch(u_normal, texel, 0).xyz;
@@ -240,16 +267,15 @@ void main() {
     vec3 n_local = u_constant_normal;
 #endif
     vec3 n = normalize(u_screen_rotation * n_local);
-#ifdef TRACKED_VIEW
+#if defined(TRACKED_VIEW) && defined(SD_GLOSSY)
     vec3 to_eye = u_eye_rel_m - p_rel;
     float eye_distance = length(to_eye);
     vec3 wo = eye_distance > 1e-9 ? to_eye / eye_distance : vec3(0.0);
 #endif
 
-#ifdef SPECULAR
+#ifdef SD_GLOSSY
     float alpha = texelFetch(u_alpha, texel, 0).r;
     bool need_mc = u_specular_mode == SD_MODE_MEDIAN_CUT || (u_specular_mode == SD_MODE_HYBRID && alpha > u_fis_alpha_min);
-    bool need_fis = u_specular_mode == SD_MODE_FIS || (u_specular_mode == SD_MODE_HYBRID && alpha < u_fis_alpha_max);
     float a_clamped = max(alpha, SD_ALPHA_MIN);
     float inv_alpha2 = 1.0 / (a_clamped * a_clamped);
     float cos_o = dot(n, wo);
@@ -308,7 +334,7 @@ void main() {
     xyz += diffuse_xyz * (illuminance_lx / SD_PI);
 #endif
 
-#ifdef SPECULAR
+#ifdef SD_GLOSSY
     float specular = 0.0;
 #ifdef BROAD_LOBES
     specular_mc *= inv_alpha2 / (4.0 * SD_PI);
@@ -322,6 +348,7 @@ void main() {
         }
     }
 #ifdef NARROW_LOBES
+    bool need_fis = u_specular_mode == SD_MODE_FIS || (u_specular_mode == SD_MODE_HYBRID && alpha < u_fis_alpha_max);
     if (need_fis) {
         vec4 fis = sd_specular_fis(p_rel, n, wo, alpha, texel);
 #ifdef HYBRID
@@ -354,5 +381,8 @@ void main() {
     xyz += specular_xyz * specular;
 #endif
     out_xyz = vec4(xyz * u_exposure, 1.0);
+#else
+    out_xyz = vec4(0.0, 0.0, 0.0, 1.0);  // seen, nothing lights it
+#endif
 #endif
 }

@@ -4,7 +4,7 @@
 //   * below the surface (cos_i <= 0, cos_o <= 0 or n.h <= 0) the lobe is 0;
 //   * the cosine product of the denominator is floored at SD_COS_PRODUCT_MIN;
 //   * alpha is floored at SD_ALPHA_MIN;
-//   * tan^2(theta_h) = |n x h|^2 / max((n.h)^2, 1e-12). This equals the
+//   * tan^2(theta_h) = |n x h|^2 / max((n.h)^2, SD_C2_MIN). This equals the
 //     reference's (1 - c^2) / max(c^2, 1e-12) for unit vectors, but in float32
 //     1 - c^2 cancels catastrophically for narrow lobes while |n x h| does not.
 // Sampling (in surface.frag.glsl): tan(theta_h) = alpha sqrt(-ln(1 - u1)),
@@ -13,10 +13,10 @@
 // which the pdf uses. The per-point terms are the same for every pixel and
 // come from the CPU in float64 (uniforms.fis_sample_terms).
 
-#define SD_PI 3.14159265358979
-#define SD_ALPHA_MIN 1e-4
-#define SD_COS_PRODUCT_MIN 1e-6
-#define SD_C2_MIN 1e-12
+// SD_PI and the floors are surfacedisplay.materials.ward_dur's, injected by the composer.
+#if !defined(SD_PI) || !defined(SD_ALPHA_MIN) || !defined(SD_COS_PRODUCT_MIN) || !defined(SD_C2_MIN)
+#error "ward_dur.glsl needs the constants Python shares with it: compose it with surfacedisplay.render.gpu.source.compose"
+#endif
 
 // Tangents completing a unit normal (same construction as geometry.frames.orthonormal_basis).
 void sd_orthonormal_basis(vec3 n, out vec3 tangent, out vec3 bitangent) {

@@ -1,13 +1,13 @@
-"""Fixtures of the live-loop tests: a private Xvfb server and a calibration of the simulated display.
+"""Fixtures of the live-loop tests: a calibration of the simulated display and the child process.
 
-The window runs in child processes: glfw's GLX context and the EGL contexts of
-other GL tests do not mix in one process (Mesa).
+The window runs in child processes (on the ``xvfb`` server of tests/conftest.py):
+glfw's GLX context and the EGL contexts of other GL tests do not mix in one
+process (Mesa).
 """
 
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -15,34 +15,6 @@ from pathlib import Path
 import pytest
 
 HERE = Path(__file__).parent
-
-
-@pytest.fixture
-def xvfb():
-    """Start Xvfb with a given screen size; returns the DISPLAY value (servers stop at teardown)."""
-    binary = shutil.which("Xvfb")
-    assert binary, "Xvfb is needed for the windowed tests (CI installs it: apt-get install xvfb)"
-    servers = []
-
-    def start(width: int, height: int) -> str:
-        read_fd, write_fd = os.pipe()
-        server = subprocess.Popen(
-            [binary, "-displayfd", str(write_fd), "-screen", "0", f"{width}x{height}x24", "-nolisten", "tcp"],
-            pass_fds=(write_fd,),
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-        )
-        os.close(write_fd)
-        servers.append(server)
-        with os.fdopen(read_fd) as stream:
-            number = stream.readline().strip()
-        assert number, "Xvfb did not report a display"
-        return f":{number}"
-
-    yield start
-    for server in servers:
-        server.terminate()
-        server.wait(10)
 
 
 @pytest.fixture(scope="session")

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy import ndimage
+from tolerances import CODE_TOLERANCE
 
 from surfacedisplay.app.reference_frame import reference_codes
 from surfacedisplay.display.calibration_io import read_calibration
@@ -131,7 +132,7 @@ def test_head_and_tilt_move_the_highlight_where_the_reference_puts_it(live_child
         expected = reference_codes(scene, model, output_bits=result["bits"], window_size=(400, 300)).codes
         assert record["present"] == "grid" and scene.shape == (150, 200)  # 200x150 texels magnified on 400x300
         # the live frame is the reference's, code for code up to one count of GPU rounding
-        assert np.abs(frame.astype(int) - expected.astype(int)).max() <= 1
+        assert np.abs(frame.astype(int) - expected.astype(int)).max() <= CODE_TOLERANCE
         got, want = highlight_centroids(frame), highlight_centroids(expected)
         assert len(want) >= 1 and len(got) == len(want), (got, want)
         distance = np.linalg.norm(got[:, None, :] - want[None, :, :], axis=-1)

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from surfacedisplay.app.reference_frame import reference_codes, texel_of_pixel
+from surfacedisplay.app.reference_frame import reference_codes
 from surfacedisplay.display.calibration_io import read_calibration
+from surfacedisplay.render.gpu.texel_grid import texel_of_pixel
 from surfacedisplay.render.scene import Scene
 
 

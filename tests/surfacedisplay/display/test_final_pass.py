@@ -10,7 +10,6 @@ import pytest
 from surfacedisplay.display import AngularQuadric, DisplayModel, FalloffModel, FlareLights
 from surfacedisplay.display.final_pass import (
     bayer_index,
-    display_inverse_glsl,
     encode_counts,
     final_pass,
     predicted_flare_xyz,
@@ -19,6 +18,7 @@ from surfacedisplay.display.final_pass import (
 )
 from surfacedisplay.display.lut import COUNT_MAX, LUT_SIZE
 from surfacedisplay.errors import InputError
+from surfacedisplay.render.gpu.source import compose, uniforms_anywhere
 
 
 def make_model(headroom=0.8) -> DisplayModel:
@@ -110,7 +110,6 @@ def test_shader_inputs_and_source():
     assert inputs.uniforms["sd_dither"] == 1 and inputs.uniforms["sd_viewport_height"] == 20
     m = np.array(inputs.uniforms["sd_xyz_to_scalars"]).reshape(3, 3).T
     assert np.allclose(m, model.inverse_matrix)
-    source = display_inverse_glsl()
-    for name in inputs.uniforms:
-        assert name in source
+    assert set(inputs.uniforms) <= uniforms_anywhere("final_pass.frag.glsl")
+    source = compose("final_pass.frag.glsl")
     assert "sd_display_counts" in source and "sd_encode" in source

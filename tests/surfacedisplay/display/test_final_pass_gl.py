@@ -1,4 +1,10 @@
-"""The GLSL final pass against the numpy reference on an EGL context (llvmpipe in CI)."""
+"""The shipped GLSL final pass (final_pass.frag.glsl) against the numpy reference on the session's EGL context.
+
+A 0.3 m x 0.2 m surface of WIDTH x HEIGHT texels at the screen centre, the
+screen in the z = 0 plane facing +z: the shader's screen point of each pixel
+is its texel's centre, where the numpy pass is evaluated too; targets partly
+out of gamut and partly darker than the flare of 16 booth lights.
+"""
 
 from __future__ import annotations
 
@@ -6,48 +12,30 @@ import math
 
 import numpy as np
 import pytest
+from tolerances import CODE_TOLERANCE, SAME_CODE_FRACTION, SAME_GAMUT_FRACTION
 
 from surfacedisplay.display import AngularQuadric, DisplayModel, FalloffModel, FlareLights
-from surfacedisplay.display.final_pass import display_inverse_glsl, final_pass, predicted_flare_xyz, shader_inputs, view_angles
+from surfacedisplay.display.final_pass import final_pass, predicted_flare_xyz, shader_inputs, view_angles
 from surfacedisplay.display.lut import COUNT_MAX, LUT_SIZE
+from surfacedisplay.render.gpu.renderer import FINAL_SAMPLERS, final_pass_program
 
 pytestmark = pytest.mark.gl
 
 HEIGHT, WIDTH = 20, 24
+SIZE_M = (0.3, 0.2)
 NORMAL = np.array([0.0, 0.0, 1.0])
 X_AXIS = np.array([1.0, 0.0, 0.0])
 EYE = np.array([0.12, 0.08, 0.45])
-
-VERTEX = """
-#version 430
-in vec2 in_position;
-void main() { gl_Position = vec4(in_position, 0.0, 1.0); }
-"""
-
-FRAGMENT_MAIN = """
-uniform sampler2D u_target;
-uniform sampler2D u_points;
-uniform vec3 u_eye;
-uniform vec3 u_normal;
-uniform vec3 u_x_axis;
-layout(location = 0) out uvec4 out_codes;
-layout(location = 1) out vec4 out_counts;
-layout(location = 2) out vec4 out_flare;
-void main() {
-    ivec2 pixel = ivec2(gl_FragCoord.xy);
-    vec3 xyz = texelFetch(u_target, pixel, 0).rgb;
-    vec3 p = texelFetch(u_points, pixel, 0).rgb;
-    vec2 angles = sd_view_angles(p, u_normal, u_x_axis, u_eye);
-    vec3 flare = sd_screen_flare(p, u_normal, u_eye);
-    bool out_of_gamut;
-    vec3 deficit;
-    vec3 counts = sd_display_counts(xyz, flare, angles.x, angles.y, out_of_gamut, deficit);
-    out_codes = uvec4(sd_encode(counts, pixel), out_of_gamut ? 1u : 0u);
-    out_counts = vec4(counts, angles.x);
-    out_flare = vec4(flare, any(greaterThan(deficit, vec3(1e-6))) ? 1.0 : 0.0);
+#: The surface's geometry for final_pass.frag.glsl (texel_grid.glsl, surface_placement.glsl, screen centre, eye).
+GEOMETRY = {
+    "u_surface_texels": (WIDTH, HEIGHT),
+    "u_target_pixels": (WIDTH, HEIGHT),
+    "u_texel_size_m": (SIZE_M[0] / WIDTH, SIZE_M[1] / HEIGHT),
+    "u_surface_origin_m": (-0.5 * SIZE_M[0], 0.5 * SIZE_M[1]),
+    "u_screen_rotation": tuple(np.eye(3).ravel()),
+    "u_screen_centre_m": (0.0, 0.0, 0.0),
+    "u_eye_m": tuple(EYE),
 }
-"""
-
 
 def make_model(policy: str) -> DisplayModel:
     rng = np.random.default_rng(7)
@@ -66,8 +54,8 @@ def make_model(policy: str) -> DisplayModel:
 def scene():
     rows, cols = np.indices((HEIGHT, WIDTH))
     points = np.zeros((HEIGHT, WIDTH, 3))
-    points[..., 0] = (cols + 0.5) / WIDTH * 0.3 - 0.15
-    points[..., 1] = 0.1 - (rows + 0.5) / HEIGHT * 0.2  # row 0 at the top of the screen
+    points[..., 0] = (cols + 0.5) / WIDTH * SIZE_M[0] - 0.5 * SIZE_M[0]
+    points[..., 1] = 0.5 * SIZE_M[1] - (rows + 0.5) / HEIGHT * SIZE_M[1]  # row 0 at the top of the screen
     rng = np.random.default_rng(11)
     model = make_model("clip")
     scalars = rng.uniform(-0.15, 0.95, size=(HEIGHT, WIDTH, 3))  # some out of gamut
@@ -80,66 +68,56 @@ def scene():
     return points, target, lights
 
 
-def run_gl(model, points, target, lights, output_bits):
-    moderngl = pytest.importorskip("moderngl")
-    context = moderngl.create_standalone_context(backend="egl", require=430)
-    try:
-        inputs = shader_inputs(model, output_bits=output_bits, viewport_height=HEIGHT, lights=lights)
-        program = context.program(
-            vertex_shader=VERTEX,
-            fragment_shader="#version 430\n" + display_inverse_glsl() + FRAGMENT_MAIN,
-        )
-        for name, value in inputs.uniforms.items():
-            if name in program:
-                program[name].value = value
-        lut = context.texture((LUT_SIZE, 1), 3, inputs.lut_texture.tobytes(), dtype="f4")
-        lut.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        # GL rows run from the bottom: upload the images flipped.
-        target_tex = context.texture((WIDTH, HEIGHT), 3, np.flipud(target).astype("f4").tobytes(), dtype="f4")
-        points_tex = context.texture((WIDTH, HEIGHT), 3, np.flipud(points).astype("f4").tobytes(), dtype="f4")
-        for unit, (name, texture) in enumerate((("sd_lut", lut), ("u_target", target_tex), ("u_points", points_tex))):
-            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            texture.use(unit)
-            program[name].value = unit
-        program["u_eye"].value = tuple(EYE)
-        program["u_normal"].value = tuple(NORMAL)
-        program["u_x_axis"].value = tuple(X_AXIS)
-        codes_tex = context.texture((WIDTH, HEIGHT), 4, dtype="u4")
-        counts_tex = context.texture((WIDTH, HEIGHT), 4, dtype="f4")
-        flare_tex = context.texture((WIDTH, HEIGHT), 4, dtype="f4")
-        framebuffer = context.framebuffer(color_attachments=[codes_tex, counts_tex, flare_tex])
-        framebuffer.use()
-        quad = np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype="f4")
-        vao = context.vertex_array(program, [(context.buffer(quad.tobytes()), "2f", "in_position")])
-        vao.render(moderngl.TRIANGLE_STRIP)
+def run_gl(ctx, model, target, lights, output_bits):
+    """Codes and (counts, out-of-gamut flag) of the shipped final pass, row 0 at the top."""
+    import moderngl  # the GL tests' one heavy dependency
 
-        def read(texture, dtype):
-            data = np.frombuffer(texture.read(), dtype=dtype).reshape(HEIGHT, WIDTH, 4)
-            return np.flipud(data)
+    inputs = shader_inputs(model, output_bits=output_bits, viewport_height=HEIGHT, lights=lights)
+    with ctx:
+        shader = final_pass_program(ctx)
+        lut = ctx.texture((LUT_SIZE, 1), 3, inputs.lut_texture.tobytes(), dtype="f4")
+        # GL rows run from the bottom: upload the image flipped.
+        xyz = ctx.texture((WIDTH, HEIGHT), 3, np.flipud(target).astype("f4").tobytes(), dtype="f4")
+        code_tex = ctx.texture((WIDTH, HEIGHT), 4, dtype="f4")
+        counts_tex = ctx.texture((WIDTH, HEIGHT), 4, dtype="f4")
+        framebuffer = ctx.framebuffer(color_attachments=[code_tex, counts_tex])
+        try:
+            shader.set(inputs.uniforms)
+            shader.set(GEOMETRY)
+            for texture, name in ((lut, "sd_lut"), (xyz, "u_xyz")):
+                texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+                texture.use(FINAL_SAMPLERS[name])
+            framebuffer.use()
+            ctx.viewport = (0, 0, WIDTH, HEIGHT)
+            shader.draw()
 
-        return read(codes_tex, np.uint32), read(counts_tex, np.float32), read(flare_tex, np.float32)
-    finally:
-        context.release()
+            def read(texture):
+                return np.flipud(np.frombuffer(texture.read(), dtype=np.float32).reshape(HEIGHT, WIDTH, 4))
+
+            code, counts = read(code_tex), read(counts_tex)
+        finally:
+            for resource in (framebuffer, code_tex, counts_tex, xyz, lut, shader):
+                resource.release()
+    levels = float((1 << output_bits) - 1)
+    return np.rint(code[..., :3] * levels).astype(np.int64), counts
 
 
 @pytest.mark.parametrize(("policy", "output_bits"), [("clip", 10), ("scale", 8), ("clip", 8)])
-def test_gpu_final_pass_matches_numpy_within_one_count(policy, output_bits):
+def test_gpu_final_pass_matches_numpy_within_one_count(gl_context, policy, output_bits):
     model = make_model(policy)
     points, target, lights = scene()
     theta, phi = view_angles(points, NORMAL, X_AXIS, EYE)
     flare = predicted_flare_xyz(points, NORMAL, EYE, lights)
     reference = final_pass(target, theta, phi, model, flare_xyz=flare, output_bits=output_bits)
-    codes, counts, gpu_flare = run_gl(model, points, target, lights, output_bits)
+    codes, counts = run_gl(gl_context, model, target, lights, output_bits)
 
-    assert np.allclose(counts[..., 3], theta, atol=2e-5)
-    assert np.allclose(gpu_flare[..., :3], flare, rtol=1e-4, atol=1e-6)
     assert reference.out_of_gamut.any() and (~reference.out_of_gamut).any()
-    assert np.array_equal(gpu_flare[..., 3] > 0.5, reference.deficit_mask)
+    assert reference.deficit_mask.any() and (~reference.deficit_mask).any()  # some targets darker than the flare
     # Gamut decisions agree except at the tolerance edge.
-    assert np.mean((codes[..., 3] == 1) == reference.out_of_gamut) > 0.99
-    difference = np.abs(codes[..., :3].astype(np.int64) - reference.codes.astype(np.int64))
-    assert difference.max() <= 1
-    assert np.mean(difference == 0) > 0.95
+    assert np.mean((counts[..., 3] > 0.5) == reference.out_of_gamut) > SAME_GAMUT_FRACTION
+    difference = np.abs(codes - reference.codes.astype(np.int64))
+    assert difference.max() <= CODE_TOLERANCE
+    assert np.mean(difference == 0) > SAME_CODE_FRACTION
     in_gamut = ~reference.out_of_gamut
     assert np.max(np.abs(counts[..., :3] - reference.counts)[in_gamut]) < 0.5
     assert math.isfinite(float(counts[..., :3].sum()))

@@ -37,8 +37,8 @@ print(json.dumps({"bits": bits, "shown": shown, "closed": closed}))
 
 
 
-def test_patches_reach_the_framebuffer(x_display):
-    env = dict(os.environ, DISPLAY=x_display)
+def test_patches_reach_the_framebuffer(xvfb):
+    env = dict(os.environ, DISPLAY=xvfb())
     proc = subprocess.run([sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
     result = json.loads(proc.stdout.strip().splitlines()[-1])

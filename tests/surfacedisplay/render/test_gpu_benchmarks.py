@@ -1,4 +1,8 @@
-"""The GPU benchmarks run end to end (tiny sizes, few frames); no timing is asserted."""
+"""The GPU benchmarks run end to end (tiny sizes, few frames); no timing is asserted.
+
+The benchmarks make their own headless contexts; ``gl_context`` only decides
+whether this machine can run them (skip with the reason where it cannot).
+"""
 
 from __future__ import annotations
 
@@ -9,7 +13,7 @@ import pytest
 from surfacedisplay.bench import accuracy
 from surfacedisplay.cli.main import main
 
-pytestmark = pytest.mark.gl
+pytestmark = [pytest.mark.gl, pytest.mark.usefixtures("gl_context")]
 
 
 def run_json(capsys, argv):

@@ -4,45 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from display_models import display_model
+from tolerances import CODE_TOLERANCE, SAME_CODE_FRACTION, SAME_GAMUT_FRACTION
 
-from surfacedisplay.display import AngularQuadric, DisplayModel, FalloffModel
-from surfacedisplay.display.final_pass import final_pass, predicted_flare_xyz, view_angles
-from surfacedisplay.display.lut import COUNT_MAX, LUT_SIZE
-from surfacedisplay.render.gpu import GpuRenderer
-from surfacedisplay.render.gpu.final import final_pass_inputs, flare_lights
+from surfacedisplay.app.reference_frame import frame_final_pass
+from surfacedisplay.render.gpu.final import final_pass_inputs
 from surfacedisplay.render.scene import RenderSettings
 from surfacedisplay.render.scene_yaml import load_scene
 
 pytestmark = pytest.mark.gl
-
-
-def display_model(policy: str = "clip") -> DisplayModel:
-    d = np.arange(LUT_SIZE) / COUNT_MAX
-    lut = np.stack([d**2.2, d**2.3 + 1e-4 * np.sin(40 * d), d**2.1])
-    matrix = np.array([[193.9, 113.5, 74.1], [98.0, 255.4, 48.0], [4.6, 29.8, 403.3]])
-    black = np.zeros((5, 3))
-    black[0] = [0.638, 0.730, 1.021]
-    black[3] = [0.3, 0.35, 0.5]
-    falloff = FalloffModel(AngularQuadric(np.array([1.0, 0.002, -0.001, -0.45, -0.7])))
-    return DisplayModel(lut, matrix, AngularQuadric(black), falloff, headroom=0.8, gamut_policy=policy)
-
-
-@pytest.fixture(scope="module")
-def gpu():
-    renderer = GpuRenderer()
-    yield renderer
-    renderer.release()
-
-
-def numpy_final_pass(scene, xyz, model, output_bits, flare=True):
-    """The numpy reference on the same XYZ frame, with the same screen points and flare lights."""
-    s, t = scene.surface.texel_centres_m()
-    points = scene.pose.screen_points_world(s + scene.surface_offset_m[0], t + scene.surface_offset_m[1], 0.0)
-    normal = scene.pose.normal_world
-    theta, phi = view_angles(points, normal, scene.pose.rotation[:, 0], scene.observer_m)
-    lights = flare_lights(scene) if flare else None
-    flare_xyz = None if lights is None else predicted_flare_xyz(points, normal, scene.observer_m, lights)
-    return final_pass(xyz.astype(float), theta, phi, model, flare_xyz=flare_xyz, output_bits=output_bits)
 
 
 @pytest.mark.parametrize(("name", "policy", "output_bits"), [("colorchecker", "clip", 10), ("gloss_sweep", "scale", 8), ("impasto", "clip", 10)])
@@ -50,16 +20,16 @@ def test_gpu_final_pass_within_one_count_of_numpy(gpu, name, policy, output_bits
     scene = load_scene(name)
     model = display_model(policy)
     xyz = gpu.render(scene)
-    expected = numpy_final_pass(scene, xyz, model, output_bits)
+    expected = frame_final_pass(scene, xyz, model, output_bits=output_bits)
     got = gpu.render_counts(scene, model, output_bits=output_bits)
     assert got.codes.shape == scene.shape + (3,) and got.codes.dtype == np.uint16
     difference = np.abs(got.codes.astype(np.int64) - expected.codes.astype(np.int64))
-    assert difference.max() <= 1
-    assert np.mean(difference == 0) > 0.95
+    assert difference.max() <= CODE_TOLERANCE
+    assert np.mean(difference == 0) > SAME_CODE_FRACTION
     in_gamut = ~expected.out_of_gamut
     # Fractional counts (float32 GPU against float64 numpy) within one count, the issue's tolerance.
     assert np.max(np.abs(got.counts - expected.counts)[in_gamut], initial=0.0) < 1.0
-    assert np.mean(got.out_of_gamut == expected.out_of_gamut) > 0.99
+    assert np.mean(got.out_of_gamut == expected.out_of_gamut) > SAME_GAMUT_FRACTION
 
 
 def test_draw_with_display_writes_normalised_codes(gpu):
@@ -121,6 +91,6 @@ def test_booth_off_final_pass_matches_numpy(gpu):
     model = display_model()
     xyz = gpu.render(scene)
     assert np.all(xyz == 0.0)
-    expected = numpy_final_pass(scene, xyz, model, 10)
+    expected = frame_final_pass(scene, xyz, model, output_bits=10)
     got = gpu.render_counts(scene, model, output_bits=10)
-    assert np.abs(got.codes.astype(np.int64) - expected.codes.astype(np.int64)).max() <= 1
+    assert np.abs(got.codes.astype(np.int64) - expected.codes.astype(np.int64)).max() <= CODE_TOLERANCE

@@ -14,25 +14,15 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from tolerances import GPU_BRIGHT_Y_CD_M2, GPU_MAX_DELTA_E00, GPU_MAX_RELATIVE_Y, VARIANT_ATOL_FRACTION, VARIANT_RTOL
 
 from surfacedisplay.geometry import DisplayPose
 from surfacedisplay.lighting import LightBooth, LightSource
 from surfacedisplay.render import reference, surfaces
-from surfacedisplay.render.gpu import GpuRenderer, all_effects_variant
+from surfacedisplay.render.gpu import all_effects_variant
 from surfacedisplay.render.scene import RenderSettings, Scene
 
 pytestmark = pytest.mark.gl
-
-MAX_DELTA_E = 0.05
-MAX_RELATIVE_LUMINANCE_ERROR = 1e-3
-VARIANT_RTOL = 1e-5
-
-
-@pytest.fixture(scope="module")
-def gpu():
-    renderer = GpuRenderer()
-    yield renderer
-    renderer.release()
 
 
 @pytest.fixture(scope="module")
@@ -85,13 +75,13 @@ def check_matches_reference(gpu, scene):
     else:
         delta = delta_e00(out.astype(float), ref, white_for(scene, parts))
         assert np.all(np.isfinite(delta))
-        assert delta.max() <= MAX_DELTA_E, f"max ΔE00 {delta.max():.4f} at {np.unravel_index(delta.argmax(), delta.shape)}"
-    bright = ref[..., 1] > 1.0
+        assert delta.max() <= GPU_MAX_DELTA_E00, f"max ΔE00 {delta.max():.4f} at {np.unravel_index(delta.argmax(), delta.shape)}"
+    bright = ref[..., 1] > GPU_BRIGHT_Y_CD_M2
     if bright.any():
         relative = np.abs(out[..., 1].astype(float) - ref[..., 1])[bright] / ref[..., 1][bright]
-        assert relative.max() <= MAX_RELATIVE_LUMINANCE_ERROR
+        assert relative.max() <= GPU_MAX_RELATIVE_Y
     full = gpu.render(scene, variant=all_effects_variant(scene))
-    np.testing.assert_allclose(out, full, rtol=VARIANT_RTOL, atol=1e-9 * max(1.0, float(np.abs(full).max())))
+    np.testing.assert_allclose(out, full, rtol=VARIANT_RTOL, atol=VARIANT_ATOL_FRACTION * max(1.0, float(np.abs(full).max())))
     return out, ref
 
 

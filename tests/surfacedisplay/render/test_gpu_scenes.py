@@ -12,9 +12,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import yaml
+from tolerances import GPU_BRIGHT_Y_CD_M2, GPU_MAX_DELTA_E00, GPU_MAX_RELATIVE_Y, VARIANT_ATOL_FRACTION, VARIANT_RTOL
 
 from surfacedisplay.render import reference
-from surfacedisplay.render.gpu import GpuRenderer, all_effects_variant, variant_for
+from surfacedisplay.render.gpu import all_effects_variant, variant_for
 from surfacedisplay.render.scene_yaml import load_scene, resolve_scene_path, shipped_scenes
 from surfacedisplay.spectral import delta_e00, illuminant_xyz
 
@@ -23,20 +24,13 @@ pytestmark = pytest.mark.gl
 SCENES = ("colorchecker", "gloss_sweep", "impasto")
 
 
-@pytest.fixture(scope="module")
-def gpu():
-    renderer = GpuRenderer()
-    yield renderer
-    renderer.release()
-
-
 def errors(scene, out):
-    """(max ΔE00, max relative luminance error where Y > 1) of a GPU frame against the reference."""
+    """(max ΔE00, max relative luminance error where Y > 1 cd/m²) of a GPU frame against the reference."""
     parts = reference.render_components(scene)
     xyz = np.asarray(illuminant_xyz(scene.source.spectrum), dtype=float)
     white = xyz / xyz[1] * parts.illuminance_lx.max() / np.pi
     delta = delta_e00(out.astype(float), parts.xyz, white)
-    bright = parts.xyz[..., 1] > 1.0
+    bright = parts.xyz[..., 1] > GPU_BRIGHT_Y_CD_M2
     relative = np.abs(out[..., 1] - parts.xyz[..., 1])[bright] / parts.xyz[..., 1][bright]
     return float(delta.max()), float(relative.max())
 
@@ -61,10 +55,10 @@ def test_gpu_matches_reference_on_test_scenes(gpu, name, source):
     assert out.shape == scene.shape + (3,) and out.dtype == np.float32
     assert np.all(np.isfinite(out))
     max_delta_e, max_relative = errors(scene, out)
-    assert max_delta_e <= 0.05
-    assert max_relative <= 1e-3
+    assert max_delta_e <= GPU_MAX_DELTA_E00
+    assert max_relative <= GPU_MAX_RELATIVE_Y
     full = gpu.render(scene, variant=all_effects_variant(scene))
-    np.testing.assert_allclose(out, full, rtol=1e-5, atol=1e-9 * float(np.abs(full).max()))
+    np.testing.assert_allclose(out, full, rtol=VARIANT_RTOL, atol=VARIANT_ATOL_FRACTION * float(np.abs(full).max()))
 
 
 @pytest.mark.parametrize("channels", [3, 9])
@@ -77,9 +71,9 @@ def test_channel_count_is_a_compile_time_constant(gpu, name, channels, tmp_path)
     out = gpu.render(scene)
     assert np.all(np.isfinite(out))
     max_delta_e, max_relative = errors(scene, out)
-    assert max_delta_e <= 0.05 and max_relative <= 1e-3
-    np.testing.assert_allclose(out, gpu.render(scene, variant=all_effects_variant(scene)), rtol=1e-5,
-                               atol=1e-9 * float(np.abs(out).max()))
+    assert max_delta_e <= GPU_MAX_DELTA_E00 and max_relative <= GPU_MAX_RELATIVE_Y
+    np.testing.assert_allclose(out, gpu.render(scene, variant=all_effects_variant(scene)), rtol=VARIANT_RTOL,
+                               atol=VARIANT_ATOL_FRACTION * float(np.abs(out).max()))
 
 
 def test_specular_modes_match_the_reference(gpu):
@@ -88,4 +82,4 @@ def test_specular_modes_match_the_reference(gpu):
         scene = base.with_(settings=base.settings.__class__(specular=mode))
         out = gpu.render(scene)
         max_delta_e, max_relative = errors(scene, out)
-        assert max_delta_e <= 0.05 and max_relative <= 1e-3
+        assert max_delta_e <= GPU_MAX_DELTA_E00 and max_relative <= GPU_MAX_RELATIVE_Y

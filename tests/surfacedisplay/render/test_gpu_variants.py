@@ -1,17 +1,22 @@
-"""Shader variants: derived from Scene.effects(), cached, refusing unknown defines, skipping absent work."""
+"""Shader variants: derived from Scene.effects(), cached, refusing unknown defines and uniforms, skipping absent work."""
 
 from __future__ import annotations
 
+import itertools
 import re
 from importlib import resources
 
 import numpy as np
 import pytest
+from display_models import display_model
 
 from surfacedisplay.errors import InputError
 from surfacedisplay.render.effects import Effect
-from surfacedisplay.render.gpu import KNOWN_DEFINES, GpuRenderer, ShaderCompileError, Variant, all_effects_variant, variant_for
+from surfacedisplay.render.gpu import KNOWN_DEFINES, ShaderCompileError, Variant, all_effects_variant, variant_for
 from surfacedisplay.render.gpu import source as glsl
+from surfacedisplay.render.gpu.constants import SHADER_CONSTANTS
+from surfacedisplay.render.gpu.program import FullscreenPass
+from surfacedisplay.render.gpu.texel_grid import texel_of_pixel
 from surfacedisplay.render.scene import RenderSettings
 from surfacedisplay.render.scene_yaml import load_scene
 from surfacedisplay.spectral import DEFAULT_CHANNELS
@@ -29,11 +34,24 @@ EFFECT_INPUTS = {
 }
 
 
-@pytest.fixture(scope="module")
-def gpu():
-    renderer = GpuRenderer()
-    yield renderer
-    renderer.release()
+SHADER_FOLDER = resources.files("surfacedisplay.render") / "shaders"
+
+
+def shader_texts() -> dict[str, str]:
+    return {entry.name: entry.read_text() for entry in SHADER_FOLDER.iterdir() if entry.name.endswith(".glsl")}
+
+
+def every_variant(channels: int = 6):
+    """Every effect set Variant accepts, with a neutral and (where there is a specular term) a coloured rho_s."""
+    for size in range(len(Effect) + 1):
+        for effects in itertools.combinations(Effect, size):
+            for specular_channels in (1, channels):
+                try:
+                    variant = Variant(frozenset(effects), channels, specular_channels)
+                except InputError:
+                    continue
+                if specular_channels == 1 or Effect.SPECULAR in variant.effects:
+                    yield variant
 
 
 @pytest.fixture(scope="module")
@@ -78,17 +96,93 @@ def test_unknown_define_is_an_error():
 
 
 def test_every_conditional_in_the_shaders_names_a_known_define():
-    folder = resources.files("surfacedisplay.render") / "shaders"
-    internal = {"SD_MAX_FLARE_LIGHTS"}  # display_inverse.glsl's own size define
-    names = set()
-    for entry in folder.iterdir():
-        if entry.name.endswith(".glsl"):
-            text = entry.read_text()
-            names |= set(re.findall(r"#\s*if(?:n?def)?\s+(\w+)", text)) - {"defined"}
-            names |= set(re.findall(r"defined\((\w+)\)", text))
+    names, derived = set(), set()
+    for text in shader_texts().values():
+        names |= set(re.findall(r"#\s*if(?:n?def)?\s+(\w+)", text)) - {"defined"}
+        names |= set(re.findall(r"defined\((\w+)\)", text))
+        derived |= set(re.findall(r"^\s*#\s*define\s+(\w+)", text, flags=re.MULTILINE))
     names.discard("SD_SPECULAR_CHANNELS")  # used in '#if SD_SPECULAR_CHANNELS == 1'
     assert names, "no conditionals found"
-    assert names - internal <= KNOWN_DEFINES
+    assert derived == {"SD_GLOSSY", "SD_SHADED", "SD_CHANNEL_LAYERS", "SD_SPECULAR_LAYERS"}
+    assert names <= KNOWN_DEFINES | set(SHADER_CONSTANTS) | derived
+
+
+def test_shared_constants_come_from_python_only():
+    """No .glsl file defines a number (or holds MAX_LIGHTS' value); the composer injects every shared constant."""
+    for name, text in shader_texts().items():
+        code = "\n".join(line.split("//", 1)[0] for line in text.splitlines())
+        assert not re.search(r"^\s*#\s*define\s+\w+\s+[-+.\d]", code, flags=re.MULTILINE), name
+        assert not re.search(r"\b(512|1024|2048|2047|3\.14159)", code), name
+    source = glsl.compose("fullscreen.vert.glsl")
+    assert "#define SD_MAX_LIGHTS 512" in source and "#define SD_COUNT_MAX 2047.0" in source
+    assert "#define SD_ALPHA_MIN 0.0001" in source and "#define SD_MAX_FLARE_LIGHTS 64" in source
+    with pytest.raises(InputError, match="unknown define 'SD_MAX_LIGHTS'"):
+        glsl.compose("surface.frag.glsl", {"SD_MAX_LIGHTS": "8"}, KNOWN_DEFINES | {"SD_MAX_LIGHTS"})
+
+
+def test_a_shader_composed_without_the_constants_refuses_to_compile(gpu):
+    vertex = glsl.compose("fullscreen.vert.glsl")
+    bare = "#version 430 core\n" + "\n".join(line for line in glsl.compose("magnify.frag.glsl").splitlines()[1:]
+                                               if not line.startswith("#define SD_"))
+    with gpu.activate(), pytest.raises(ShaderCompileError, match="needs SD_COUNT_MAX from Python"):
+        glsl.build_program(gpu.ctx, vertex, bare, "magnify without constants")
+
+
+def test_declared_uniforms_follow_the_conditionals():
+    source = "\n".join([
+        "#define A 1", "#define N 2", "#if defined(A) && N > 1", "uniform float u_a;", "#elif defined(B)",
+        "uniform float u_b;", "#else", "uniform float u_c;", "#endif", "#ifndef A", "uniform vec3 u_d[4];", "#endif",
+        "uniform mat3 u_e; // comment", "layout(std140) uniform Block {", "vec4 x;", "};",
+    ])
+    assert glsl.declared_uniforms(source) == {"u_a": 4, "u_e": 13}
+    assert set(glsl.declared_uniforms(source.replace("#define A 1", ""))) == {"u_c", "u_d", "u_e"}
+    assert set(glsl.declared_uniforms(source.replace("#define N 2", "#define N 1"))) == {"u_c", "u_e"}
+    with pytest.raises(InputError, match="one uniform per declaration"):
+        glsl.declared_uniforms("uniform float u_a, u_b;")
+    with pytest.raises(InputError, match="cannot evaluate"):
+        glsl.declared_uniforms("#if 1.5 > 1\n#endif")
+
+
+def test_every_variant_uses_exactly_the_uniforms_it_declares(make_gpu):
+    """All 97 variants compile, each using every uniform its source declares (FullscreenPass checks it)."""
+    gpu = make_gpu()
+    variants = list(every_variant())
+    assert len(variants) == 97
+    known = glsl.uniforms_anywhere("surface.frag.glsl")
+    for variant in variants:
+        shader = gpu.program(variant)
+        assert shader.uniforms <= known
+        active = {name for name in shader.program if name.startswith("u_")}
+        assert active == set(shader.uniforms), variant.name
+    assert gpu.program(Variant(frozenset(), 6)).uniforms == frozenset()
+    assert gpu.program(Variant.all_effects(6, 6)).uniforms == known - {"u_white_xyz", "u_constant_normal"}
+
+
+def test_a_misspelt_uniform_is_an_error(gpu, scenes):
+    shader = gpu.program(variant_for(scenes["colorchecker"]))
+    with pytest.raises(InputError, match=r"declares no uniform 'u_exposur' \(did you mean 'u_exposure'\?\)"):
+        shader.set({"u_exposur": 1.0})
+    with pytest.raises(InputError, match="declares no uniform 'u_counts'"):
+        shader.set({"u_counts": 0})  # the magnify pass's, not this shader's
+    shader.set({"u_alpha": 3, "u_fis_samples": 16})  # compiled out of the matte variant: skipped
+    assert "u_alpha" not in shader and "u_rho_d" in shader
+    with gpu.activate():
+        final = FullscreenPass(gpu.ctx, "final_pass.frag.glsl")
+        try:
+            with pytest.raises(InputError, match="declares no uniform 'sd_flare_light_colour'"):
+                final.set({"sd_flare_light_colour": [(1.0, 1.0, 1.0)] * 64})
+        finally:
+            final.release()
+
+
+def test_a_declared_uniform_the_program_does_not_use_is_an_error(gpu, monkeypatch):
+    """A declaration not guarded like the code reading it (here: an extra one) fails at build time, with its line."""
+    composed = glsl.compose("magnify.frag.glsl")
+    monkeypatch.setattr("surfacedisplay.render.gpu.program.compose",
+                        lambda entry, *args: composed.replace("uniform sampler2D u_counts;", "uniform sampler2D u_counts;\nuniform float u_unused;")
+                        if entry == "magnify.frag.glsl" else glsl.compose(entry, *args))
+    with gpu.activate(), pytest.raises(ShaderCompileError, match=r"uniform u_unused \(line \d+\) is declared but the program does not use it"):
+        FullscreenPass(gpu.ctx, "magnify.frag.glsl")
 
 
 def test_compile_error_shows_numbered_source(gpu):
@@ -113,8 +207,8 @@ def test_shader_refuses_inconsistent_effects_at_compile_time(gpu):
         glsl.build_program(gpu.ctx, glsl.compose("fullscreen.vert.glsl"), source, "surface")
 
 
-def test_values_never_recompile(scenes):
-    with GpuRenderer() as gpu:
+def test_values_never_recompile(make_gpu, scenes):
+    with make_gpu() as gpu:
         scene = scenes["gloss_sweep"]
         first = gpu.render(scene)
         program = gpu.program(variant_for(scene))
@@ -159,15 +253,32 @@ def test_variant_must_cover_the_scene(gpu, scenes):
         gpu.render(scenes["colorchecker"], variant=Variant.all_effects(3))
 
 
-def test_magnified_frame_repeats_texels(scenes):
+def test_magnified_frame_repeats_texels(make_gpu, gpu, scenes):
     scene = scenes["impasto"]
     h, w = scene.shape
-    with GpuRenderer(size=(2 * w, 3 * h)) as big:
-        magnified = big.render(scene)
-    with GpuRenderer() as gpu:
-        one = gpu.render(scene)
+    magnified = make_gpu(size=(2 * w, 3 * h)).render(scene)
+    one = gpu.render(scene)
     assert magnified.shape == (3 * h, 2 * w, 3)
     np.testing.assert_array_equal(magnified, np.repeat(np.repeat(one, 3, axis=0), 2, axis=1))
+
+
+@pytest.mark.parametrize("scale", [(1.7, 2.3), (0.6, 0.45), (3.0, 1.0)])
+def test_the_glsl_and_numpy_nearest_texel_rules_agree(make_gpu, gpu, scenes, scale):
+    """Each pixel of a frame at another size is its texel by texel_grid.glsl; texel_grid.texel_of_pixel finds the same one.
+
+    The surface pass and the final pass at that size both, for a non-integer
+    magnification, a minification and an integer one.
+    """
+    scene = scenes["impasto"]
+    h, w = scene.shape
+    size = (int(w * scale[0]) + 1, int(h * scale[1]) + 1)
+    other = make_gpu(size=size)
+    rows, cols = texel_of_pixel(scene.shape, size)
+    one = gpu.render(scene)
+    assert len(np.unique(one.reshape(-1, 3), axis=0)) > 0.9 * h * w  # (almost) every texel tells itself apart
+    np.testing.assert_array_equal(other.render(scene), one[rows[:, None], cols[None, :]])
+    model = display_model()
+    np.testing.assert_array_equal(other.render_counts(scene, model).counts, gpu.render_counts(scene, model).counts[rows[:, None], cols[None, :]])
 
 
 def test_draw_into_a_framebuffer_without_read_back(gpu, scenes):
@@ -185,23 +296,22 @@ def test_draw_into_a_framebuffer_without_read_back(gpu, scenes):
             texture.release()
 
 
-def test_float16_maps_are_close_but_not_identical(scenes):
+def test_float16_maps_are_close_but_not_identical(make_gpu, gpu, scenes):
     from surfacedisplay.spectral import delta_e00, illuminant_xyz
 
     scene = scenes["impasto"]
-    with GpuRenderer(map_dtype="f2") as half, GpuRenderer() as single:
-        a, b = half.render(scene), single.render(scene)
+    a, b = make_gpu(map_dtype="f2").render(scene), gpu.render(scene)
     xyz = illuminant_xyz(scene.source.spectrum)
     white = xyz / xyz[1] * float(b[..., 1].max())
     delta = delta_e00(a.astype(float), b.astype(float), white)
     assert np.all(np.isfinite(a))
     assert 0.0 < delta.max() < 2.0
     with pytest.raises(InputError, match="dtype"):
-        GpuRenderer(map_dtype="f8")
+        make_gpu(map_dtype="f8")
 
 
-def test_size_must_be_two_positive_integers():
+def test_size_must_be_two_positive_integers(make_gpu):
     with pytest.raises(InputError, match="size"):
-        GpuRenderer(size=(0, 10))
+        make_gpu(size=(0, 10))
     with pytest.raises(InputError, match="size"):
-        GpuRenderer(size=(1.5, 10))
+        make_gpu(size=(1.5, 10))

@@ -12,6 +12,7 @@ import subprocess
 import sys
 
 import pytest
+from tolerances import GPU_MAX_DELTA_E00
 
 pytestmark = pytest.mark.windowed
 
@@ -59,12 +60,12 @@ print(json.dumps({
 
 
 
-def test_renderer_on_a_glfw_window_context(x_display):
-    env = {**os.environ, "DISPLAY": x_display}
+def test_renderer_on_a_glfw_window_context(xvfb):
+    env = {**os.environ, "DISPLAY": xvfb()}
     done = subprocess.run([sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
     result = json.loads(done.stdout.strip().splitlines()[-1])
-    assert result["max_delta_e"] <= 0.05
+    assert result["max_delta_e"] <= GPU_MAX_DELTA_E00
     assert result["screen_shape"][:2] == [48, 64]
     assert result["screen_max"] > 200  # exposure maps the brightest pixel near full scale
     assert result["renderer"]
