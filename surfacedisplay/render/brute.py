@@ -107,11 +107,13 @@ def render_components(scene: Scene) -> BruteComponents:
     Parameters
     ----------
     scene
-        The scene.
+        The scene: every texel is integrated over the source's whole light
+        image, with the full spectra of its maps.
 
     Returns
     -------
     BruteComponents
+        Illuminance, specular terms and XYZ per texel.
     """
     from surfacedisplay.render._brute_kernel import integrate, integrate_specular_lobe
 

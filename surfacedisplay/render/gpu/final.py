@@ -17,30 +17,30 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from surfacedisplay.display.final_pass import MAX_FLARE_LIGHTS, ShaderInputs, shader_inputs
+from surfacedisplay.display.flare import FlareLights
+from surfacedisplay.lighting import median_cut
+from surfacedisplay.spectral import illuminant_xyz
+
 if TYPE_CHECKING:  # pragma: no cover
-    from surfacedisplay.display.final_pass import ShaderInputs
-    from surfacedisplay.display.flare import FlareLights
     from surfacedisplay.display.model import DisplayModel
     from surfacedisplay.render.scene import Scene
 
 
-def flare_lights(scene: "Scene") -> "FlareLights | None":
+def flare_lights(scene: "Scene") -> FlareLights | None:
     """The booth's light points for the screen flare, in XYZ; None with the source off.
 
     Parameters
     ----------
     scene
-        The scene.
+        Whose source's median-cut lights (or a cut of at most
+        :data:`~surfacedisplay.display.final_pass.MAX_FLARE_LIGHTS`) and
+        spectrum give the points and their colour.
 
     Returns
     -------
     FlareLights or None
     """
-    from surfacedisplay.display.final_pass import MAX_FLARE_LIGHTS
-    from surfacedisplay.display.flare import FlareLights
-    from surfacedisplay.lighting import median_cut
-    from surfacedisplay.spectral import illuminant_xyz
-
     source = scene.source
     if source.is_off:
         return None
@@ -59,7 +59,7 @@ def final_pass_inputs(
     dither: bool | None = None,
     viewport_height: int = 1,
     flare: bool = True,
-) -> "ShaderInputs":
+) -> ShaderInputs:
     """Uniforms and LUT of ``display_inverse.glsl`` for a scene.
 
     Parameters
@@ -79,7 +79,5 @@ def final_pass_inputs(
     -------
     surfacedisplay.display.final_pass.ShaderInputs
     """
-    from surfacedisplay.display.final_pass import shader_inputs
-
     lights = flare_lights(scene) if flare else None
     return shader_inputs(display, output_bits=output_bits, dither=dither, viewport_height=viewport_height, lights=lights)

@@ -37,10 +37,13 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.materials import horizon_map
 from surfacedisplay.render.effects import Effect
 from surfacedisplay.render.gpu import source as glsl
 from surfacedisplay.render.gpu import uniforms as uni
 from surfacedisplay.render.gpu.constants import FIS_SAMPLES_BINDING, LIGHTS_BINDING, MAX_FIS_SAMPLES, MAX_LIGHTS
+from surfacedisplay.render.gpu.context import create_headless_context, describe
+from surfacedisplay.render.gpu.final import final_pass_inputs
 from surfacedisplay.render.gpu.program import FullscreenPass
 from surfacedisplay.render.gpu.uploads import (
     check_map_dtype,
@@ -106,16 +109,16 @@ class _Slot:
 
 @dataclass(frozen=True)
 class GpuCounts:
-    """A frame through the display's final pass, read back.
+    """A frame through the display's final pass, read back (the GPU's part of a ``FinalPassResult``).
 
     Attributes
     ----------
     codes : numpy.ndarray
-        (H, W, 3) uint16 framebuffer codes at ``output_bits``.
+        Framebuffer codes at ``output_bits``, (H, W, 3) uint16.
     counts : numpy.ndarray
-        (H, W, 3) float32 fractional 11-bit counts before encoding.
+        The 11-bit counts before encoding, (H, W, 3) float32 (fractional).
     out_of_gamut : numpy.ndarray
-        (H, W) bool, where the gamut policy changed the target.
+        Where the gamut policy changed the target, (H, W) bool.
     output_bits : int
         Framebuffer depth.
     """
@@ -220,8 +223,6 @@ class GpuRenderer:
         after_pass: Callable[[], None] | None = None,
         activate: bool | None = None,
     ) -> None:
-        from surfacedisplay.render.gpu.context import create_headless_context, describe
-
         self.size = _check_size(size)
         self.map_dtype = check_map_dtype(map_dtype)
         self._owns_context = ctx is None
@@ -367,8 +368,6 @@ class GpuRenderer:
             return None
         if scene.horizon is not None:
             return scene.horizon
-        from surfacedisplay.materials import horizon_map
-
         return horizon_map(scene.surface.height_m, scene.surface.texel_size_m, scene.settings.horizon_sectors)
 
     def _scene_resources(self, scene: "Scene", variant: Variant, use_mask: bool) -> dict:
@@ -557,9 +556,7 @@ class GpuRenderer:
         return self._final_program
 
     def _final_pass(self, scene, xyz_texture, framebuffer, display, output_bits, dither, flare) -> None:
-        import moderngl
-
-        from surfacedisplay.render.gpu.final import final_pass_inputs
+        import moderngl  # optional heavy dependency: only a drawing renderer needs it
 
         program = self._final_program_get()
         width, height = framebuffer.size

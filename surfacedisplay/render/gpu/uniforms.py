@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from surfacedisplay.lighting.fis import hammersley
 from surfacedisplay.render.gpu.constants import SPECULAR_MODE_CODES
 from surfacedisplay.render.gpu.texel_grid import texel_grid_uniforms
 
@@ -78,7 +79,7 @@ def seen_test(scene: "Scene", height_range_m: tuple[float, float]) -> tuple[floa
     Parameters
     ----------
     scene
-        The scene.
+        Its eye and screen pose give d.
     height_range_m
         (min, max) of the height map.
 
@@ -104,7 +105,7 @@ def frame_uniforms(scene: "Scene", target_pixels: tuple[int, int], use_mask: boo
     Parameters
     ----------
     scene
-        The scene.
+        Pose, eye, source, basis and settings of the frame.
     target_pixels
         (W, H) of the render target.
     use_mask, distance_m
@@ -183,8 +184,6 @@ def fis_sample_terms(n_samples: int) -> np.ndarray:
     ``sqrt(-ln(1 - u1))`` (tanθ_h / α), ``cos 2πu2``, ``sin 2πu2`` and
     ``1 - u1`` (= exp(-tan²θ_h / α²)), computed in float64.
     """
-    from surfacedisplay.lighting.fis import hammersley
-
     u1, u2 = hammersley(int(n_samples))
     phi = 2.0 * np.pi * u2
     terms = np.stack([np.sqrt(-np.log1p(-u1)), np.cos(phi), np.sin(phi), 1.0 - u1], axis=-1)

@@ -4,9 +4,12 @@ A :class:`Variant` is what the GPU renderer compiles: the ``#define`` of each
 :class:`~surfacedisplay.render.effects.Effect` it contains plus the two
 compile-time constants ``SD_CHANNELS`` (C) and ``SD_SPECULAR_CHANNELS``
 (1 for a neutral ρ_s, else C). Everything else (poses, lights, spectra,
-settings, exposure) is a uniform and never changes the variant.
+settings, exposure) is a uniform and never changes the variant; the limits
+the shaders share with Python are injected by the composer
+(:mod:`~surfacedisplay.render.gpu.constants`), not part of a variant.
 
-:func:`variant_for` derives a scene's variant from ``Scene.effects()``;
+:func:`variant_for` derives a scene's variant from its effects
+(:func:`~surfacedisplay.render.effects.scene_effects`);
 :func:`all_effects_variant` is the full shader for the same maps, which must
 give the same image (the specialisation only removes work whose result is
 identically zero or unused for the scene).
@@ -18,7 +21,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from surfacedisplay.errors import InputError
-from surfacedisplay.render.effects import Effect
+from surfacedisplay.render.effects import Effect, scene_effects
 
 if TYPE_CHECKING:  # pragma: no cover
     from surfacedisplay.render.scene import Scene
@@ -101,18 +104,17 @@ class Variant:
 
 
 def variant_for(scene: "Scene") -> Variant:
-    """The variant a scene calls for (its ``effects()``, channel and ρ_s channel counts).
+    """The variant a scene calls for.
 
-    Parameters
-    ----------
-    scene
-        A :class:`surfacedisplay.render.scene.Scene`.
+    Its effects are :func:`~surfacedisplay.render.effects.scene_effects` of
+    the scene, C its maps' channel count, and its ρ_s channel count that of
+    the ρ_s map (1 for a neutral one).
 
     Returns
     -------
     Variant
     """
-    return Variant(scene.effects(), scene.surface.channels, int(scene.surface.rho_s.shape[-1]))
+    return Variant(scene_effects(scene), scene.surface.channels, int(scene.surface.rho_s.shape[-1]))
 
 
 def all_effects_variant(scene: "Scene") -> Variant:

@@ -99,6 +99,21 @@ uniform float u_fis_alpha_min;
 #endif
 #if defined(DIFFUSE) || (defined(SD_GLOSSY) && SD_SPECULAR_CHANNELS > 1)
 uniform vec3 u_channel_xyz[SD_CHANNELS];  // M_j S_j: XYZ per unit channel product
+
+// sum_j (M_j S_j) rho_j over a texel's first `channels` channels, held in RGBA layers of a map.
+vec3 sd_channels_xyz(sampler2DArray map, ivec2 texel, int layers, int channels) {
+    vec3 xyz = vec3(0.0);
+    for (int layer = 0; layer < layers; ++layer) {
+        vec4 rho = texelFetch(map, ivec3(texel, layer), 0);
+        for (int k = 0; k < 4; ++k) {
+            int j = 4 * layer + k;
+            if (j < channels) {
+                xyz += u_channel_xyz[j] * rho[k];
+            }
+        }
+    }
+    return xyz;
+}
 #endif
 #if defined(SD_GLOSSY) && SD_SPECULAR_CHANNELS == 1
 uniform vec3 u_white_xyz;                 // sum_j M_j S_j (a neutral rho_s of 1)
@@ -321,16 +336,7 @@ void main() {
 
     vec3 xyz = vec3(0.0);
 #ifdef DIFFUSE
-    vec3 diffuse_xyz = vec3(0.0);
-    for (int layer = 0; layer < SD_CHANNEL_LAYERS; ++layer) {
-        vec4 rho = texelFetch(u_rho_d, ivec3(texel, layer), 0);
-        for (int k = 0; k < 4; ++k) {
-            int j = 4 * layer + k;
-            if (j < SD_CHANNELS) {
-                diffuse_xyz += u_channel_xyz[j] * rho[k];
-            }
-        }
-    }
+    vec3 diffuse_xyz = sd_channels_xyz(u_rho_d, texel, SD_CHANNEL_LAYERS, SD_CHANNELS);
     xyz += diffuse_xyz * (illuminance_lx / SD_PI);
 #endif
 
@@ -367,16 +373,7 @@ void main() {
 #if SD_SPECULAR_CHANNELS == 1
     specular_xyz = u_white_xyz * texelFetch(u_rho_s, ivec3(texel, 0), 0).r;
 #else
-    specular_xyz = vec3(0.0);
-    for (int layer = 0; layer < SD_SPECULAR_LAYERS; ++layer) {
-        vec4 rho = texelFetch(u_rho_s, ivec3(texel, layer), 0);
-        for (int k = 0; k < 4; ++k) {
-            int j = 4 * layer + k;
-            if (j < SD_SPECULAR_CHANNELS) {
-                specular_xyz += u_channel_xyz[j] * rho[k];
-            }
-        }
-    }
+    specular_xyz = sd_channels_xyz(u_rho_s, texel, SD_SPECULAR_LAYERS, SD_SPECULAR_CHANNELS);
 #endif
     xyz += specular_xyz * specular;
 #endif
