@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hard_case_scenes import observer_at_view_angle, single_texel_booth
 
 from surfacedisplay.geometry import DisplayPose
-from surfacedisplay.lighting import LightBooth, LightSource
+from surfacedisplay.lighting import LightBooth
 from surfacedisplay.materials import COS_PRODUCT_MIN
 from surfacedisplay.render import brute, reference, surfaces
 
@@ -35,12 +36,6 @@ def agree(scene, rtol, atol_cd_m2=1e-6):
     return ref, truth
 
 
-def observer_at_view_angle(scene, theta_rad, distance_m=0.5):
-    centre = scene.pose.screen_frame.origin_m
-    rotation = scene.pose.rotation
-    return centre + distance_m * (rotation @ np.array([0.0, np.sin(theta_rad), np.cos(theta_rad)]))
-
-
 def test_view_at_89_9_degrees(make_scene):
     scene = make_scene()
     scene = scene.with_(observer_m=observer_at_view_angle(scene, np.radians(89.9)))
@@ -54,12 +49,6 @@ def test_extreme_roughness(make_scene, basis, alpha, rtol):
     scene = make_scene(maps)
     ref, truth = agree(scene, rtol=rtol, atol_cd_m2=0.05)
     assert truth[..., 1].max() > 1.0  # the mirror image of the panel is seen
-
-
-def single_texel_booth(booth, row, col, luminance=1e4):
-    image = np.zeros(booth.source("D65").luminance_cd_m2.shape)
-    image[row, col] = luminance
-    return booth.with_source(LightSource("spot", booth.source("D65").spectrum, image, booth.light_plane))
 
 
 def test_light_exactly_at_the_horizon_and_below(make_scene, booth):

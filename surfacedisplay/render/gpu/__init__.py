@@ -11,7 +11,10 @@ Public API
 ``ShaderCompileError``
     A compile error with the numbered source (:mod:`.source`).
 
-Shaders are package data in ``surfacedisplay/render/shaders``. Importing
+Shaders are package data in ``surfacedisplay/render/shaders``, composed by
+:mod:`.source` with the constants Python shares with them (:mod:`.constants`)
+and built as full-screen passes that refuse unknown uniforms (:mod:`.program`);
+:mod:`.texel_grid` is the numpy twin of their nearest-texel rule. Importing
 this package does not import moderngl; creating a renderer does.
 """
 

@@ -1,7 +1,8 @@
 """The GPU renderer on every hard case of tests/hard_cases: it matches the reference there.
 
-Each scene below is built exactly as in tests/hard_cases/test_hard_cases.py
-(same booth, maps, poses and observers), and last the small lamp of Fig. 15
+Each scene below is built as in tests/hard_cases/test_hard_cases.py (same
+builders, tests/support/hard_case_scenes.py: same booth, maps, poses and
+observers), and last the small lamp of Fig. 15
 seen in mid-gloss lobe tails (reference.hybrid_weight's rare-hit error, as in
 tests/surfacedisplay/render/test_reference.py). On each: no NaN or Inf, max ΔE00
 ≤ 0.05 against ``reference.render``, relative luminance error ≤ 1e-3 where
@@ -10,8 +11,11 @@ Y > 1 cd/m², and the scene's own variant equals the all-effects shader.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
+from hard_case_scenes import hard_case_basis, hard_case_booth, observer_at_view_angle, single_texel_booth, small_scene
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from tolerances import GPU_BRIGHT_Y_CD_M2, GPU_MAX_DELTA_E00, GPU_MAX_RELATIVE_Y, VARIANT_ATOL_FRACTION, VARIANT_RTOL
@@ -20,36 +24,23 @@ from surfacedisplay.geometry import DisplayPose
 from surfacedisplay.lighting import LightBooth, LightSource
 from surfacedisplay.render import reference, surfaces
 from surfacedisplay.render.gpu import all_effects_variant
-from surfacedisplay.render.scene import RenderSettings, Scene
 
 pytestmark = pytest.mark.gl
 
 
 @pytest.fixture(scope="module")
 def basis():
-    from surfacedisplay.spectral import ChannelBasis
-
-    return ChannelBasis.default(6)
+    return hard_case_basis()
 
 
 @pytest.fixture(scope="module")
 def booth():
-    return LightBooth.default(image_shape=(10, 16))
+    return hard_case_booth()
 
 
 @pytest.fixture(scope="module")
 def make_scene(basis, booth):
-    def build(maps=None, pitch_deg=45.0, roll_deg=0.0, observer=(0.0, 0.2, 0.65), source="D65", booth_=None,
-              pivot=(0.0, 0.05, 0.05), offset=(0.0, 0.12, 0.0), pose=None, **render_settings):
-        if maps is None:
-            maps = surfaces.uniform(basis, 0.5, pixels=(8, 6), size_m=(0.04, 0.03), rho_s=0.05, alpha=0.1)
-        if pose is None:
-            pose = DisplayPose(pivot, offset, np.radians(pitch_deg), np.radians(roll_deg))
-        return Scene(booth=booth if booth_ is None else booth_, source_name=source, pose=pose,
-                     observer_m=np.asarray(observer, dtype=float), surface=maps, basis=basis,
-                     settings=RenderSettings(**render_settings))
-
-    return build
+    return functools.partial(small_scene, basis, booth)
 
 
 def white_for(scene, parts):
@@ -83,17 +74,6 @@ def check_matches_reference(gpu, scene):
     full = gpu.render(scene, variant=all_effects_variant(scene))
     np.testing.assert_allclose(out, full, rtol=VARIANT_RTOL, atol=VARIANT_ATOL_FRACTION * max(1.0, float(np.abs(full).max())))
     return out, ref
-
-
-def observer_at_view_angle(scene, theta_rad, distance_m=0.5):
-    centre = scene.pose.screen_frame.origin_m
-    return centre + distance_m * (scene.pose.rotation @ np.array([0.0, np.sin(theta_rad), np.cos(theta_rad)]))
-
-
-def single_texel_booth(booth, row, col, luminance=1e4):
-    image = np.zeros(booth.source("D65").luminance_cd_m2.shape)
-    image[row, col] = luminance
-    return booth.with_source(LightSource("spot", booth.source("D65").spectrum, image, booth.light_plane))
 
 
 def test_view_at_89_9_degrees(gpu, make_scene):
