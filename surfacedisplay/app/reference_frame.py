@@ -73,19 +73,13 @@ def reference_codes(
 
     Parameters
     ----------
-    scene
-        The scene (its observer, pose and source).
-    display_model
-        The calibrated display model.
-    output_bits
-        Framebuffer depth (dithered below 10).
-    flare
-        Subtract the predicted screen flare.
+    scene, display_model, output_bits, flare
+        As for :func:`frame_final_pass`.
     window_size
         (W, H) of the window the frame fills; None for one pixel per texel.
         The texels' counts are spread over the window by the renderer's
-        nearest-texel rule (:func:`surfacedisplay.render.gpu.texel_grid.texel_of_pixel`) and encoded per window
-        pixel (the dither counted from the window's top row).
+        nearest-texel rule (:func:`surfacedisplay.render.gpu.texel_grid.texel_of_pixel`)
+        and encoded per window pixel (the dither counted from the window's top row).
 
     Returns
     -------

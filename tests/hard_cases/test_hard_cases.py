@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hard_case_scenes import observer_at_view_angle, single_texel_booth
+from hard_case_scenes import light_at_the_horizon, observer_at_view_angle, ridge_shadow
 
 from surfacedisplay.geometry import DisplayPose
 from surfacedisplay.lighting import LightBooth
@@ -52,13 +52,8 @@ def test_extreme_roughness(make_scene, basis, alpha, rtol):
 
 
 def test_light_exactly_at_the_horizon_and_below(make_scene, booth):
-    spot = single_texel_booth(booth, 5, 8)
-    light = spot.source("spot")
-    centre = light.texel_positions_m()[5, 8]
-    half_texel_z = 0.5 * light.plane.length_b_m / light.luminance_cd_m2.shape[0]
     # an upright display whose plane contains the light's centre: the point light is exactly at the horizon
-    at = make_scene(source="spot", booth_=spot, pitch_deg=0.0, pivot=(0.0, centre[1] - 0.3, centre[2]), offset=(0, 0, 0),
-                    observer=(0.0, centre[1] - 0.3, centre[2] + 0.5))
+    at, facing_scene, below = light_at_the_horizon(make_scene, booth)
     ref = reference.render(at)
     truth = brute.render(at)
     check_sane(at, ref)
@@ -66,23 +61,17 @@ def test_light_exactly_at_the_horizon_and_below(make_scene, booth):
     # the median-cut light (at the texel's centre) has zero cosine: no diffuse light
     assert np.all(reference.render_components(at).illuminance_lx <= 1e-9)
     # what reaches the surface is the sliver of the texel in front of the plane: small next to facing it
-    facing = brute.render(at.with_(pose=DisplayPose([0.0, centre[1] - 0.3, centre[2]], [0, 0, 0], np.pi / 2, 0.0)))
+    facing = brute.render(facing_scene)
     assert truth[..., 1].max() < 0.05 * facing[..., 1].min()
     assert ref[..., 1].max() < 0.05 * facing[..., 1].min()
     # moved forward past the texel's edge the whole light is below the horizon: both exactly zero
-    below = at.with_(pose=DisplayPose([0.0, centre[1] - 0.3, centre[2] + half_texel_z + 1e-6], [0, 0, 0], 0.0, 0.0))
     ref, truth = agree(below, rtol=0.0, atol_cd_m2=0.0)
     assert np.all(ref == 0.0) and np.all(truth == 0.0)
 
 
 def test_relief_shadow_blocks_a_low_light(make_scene, basis, booth):
     # a ridge across the surface; a single light texel low behind it
-    height = np.zeros((6, 12))
-    height[:, 6] = 0.02
-    maps = surfaces.uniform(basis, 0.5, pixels=(12, 6), size_m=(0.012, 0.006), height_m=height)
-    spot = single_texel_booth(booth, 5, 15)
-    scene = make_scene(maps, pitch_deg=90.0, source="spot", booth_=spot, pivot=(-0.38, 0.0, 0.0), offset=(0, 0, 0),
-                       observer=(-0.38, 0.5, 0.0))
+    scene = ridge_shadow(make_scene, basis, booth)
     ref = reference.render(scene)
     truth = brute.render(scene)
     check_sane(scene, ref)

@@ -55,3 +55,33 @@ def single_texel_booth(booth: LightBooth, row: int, col: int, luminance: float =
     image = np.zeros(booth.source("D65").luminance_cd_m2.shape)
     image[row, col] = luminance
     return booth.with_source(LightSource("spot", booth.source("D65").spectrum, image, booth.light_plane))
+
+
+def light_at_the_horizon(make_scene, booth: LightBooth) -> tuple[Scene, Scene, Scene]:
+    """A single light texel exactly in the plane of an upright display (``at``), the display turned to face it, and
+    the display moved forward past the texel's edge so that the whole light is below its horizon (``below``).
+
+    Returns
+    -------
+    at, facing, below : Scene
+    """
+    spot = single_texel_booth(booth, 5, 8)
+    light = spot.source("spot")
+    centre = light.texel_positions_m()[5, 8]
+    half_texel_z = 0.5 * light.plane.length_b_m / light.luminance_cd_m2.shape[0]
+    pivot = (0.0, centre[1] - 0.3, centre[2])
+    at = make_scene(source="spot", booth_=spot, pitch_deg=0.0, pivot=pivot, offset=(0, 0, 0),
+                    observer=(0.0, centre[1] - 0.3, centre[2] + 0.5))
+    facing = at.with_(pose=DisplayPose(list(pivot), [0, 0, 0], np.pi / 2, 0.0))
+    below = at.with_(pose=DisplayPose([pivot[0], pivot[1], pivot[2] + half_texel_z + 1e-6], [0, 0, 0], 0.0, 0.0))
+    return at, facing, below
+
+
+def ridge_shadow(make_scene, basis, booth: LightBooth) -> Scene:
+    """A 2 cm ridge across a 12 x 6 texel surface (column 6), a single light texel low behind it towards +x."""
+    height = np.zeros((6, 12))
+    height[:, 6] = 0.02
+    maps = surfaces.uniform(basis, 0.5, pixels=(12, 6), size_m=(0.012, 0.006), height_m=height)
+    spot = single_texel_booth(booth, 5, 15)
+    return make_scene(maps, pitch_deg=90.0, source="spot", booth_=spot, pivot=(-0.38, 0.0, 0.0), offset=(0, 0, 0),
+                      observer=(-0.38, 0.5, 0.0))

@@ -233,7 +233,7 @@ def declared_uniforms(source: str) -> dict[str, int]:
     Parameters
     ----------
     source
-        A source from :func:`compose`.
+        A source from :func:`compose` (its defines and the shared constants at the top).
 
     Returns
     -------

@@ -15,7 +15,14 @@ import functools
 
 import numpy as np
 import pytest
-from hard_case_scenes import hard_case_basis, hard_case_booth, observer_at_view_angle, single_texel_booth, small_scene
+from hard_case_scenes import (
+    hard_case_basis,
+    hard_case_booth,
+    light_at_the_horizon,
+    observer_at_view_angle,
+    ridge_shadow,
+    small_scene,
+)
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from tolerances import GPU_BRIGHT_Y_CD_M2, GPU_MAX_DELTA_E00, GPU_MAX_RELATIVE_Y, VARIANT_ATOL_FRACTION, VARIANT_RTOL
@@ -91,28 +98,15 @@ def test_extreme_roughness(gpu, make_scene, basis, alpha):
 
 
 def test_light_exactly_at_the_horizon_and_below(gpu, make_scene, booth):
-    spot = single_texel_booth(booth, 5, 8)
-    light = spot.source("spot")
-    centre = light.texel_positions_m()[5, 8]
-    half_texel_z = 0.5 * light.plane.length_b_m / light.luminance_cd_m2.shape[0]
-    at = make_scene(source="spot", booth_=spot, pitch_deg=0.0, pivot=(0.0, centre[1] - 0.3, centre[2]), offset=(0, 0, 0),
-                    observer=(0.0, centre[1] - 0.3, centre[2] + 0.5))
+    at, facing, below = light_at_the_horizon(make_scene, booth)
     check_matches_reference(gpu, at)
-    facing = at.with_(pose=DisplayPose([0.0, centre[1] - 0.3, centre[2]], [0, 0, 0], np.pi / 2, 0.0))
     check_matches_reference(gpu, facing)
-    below = at.with_(pose=DisplayPose([0.0, centre[1] - 0.3, centre[2] + half_texel_z + 1e-6], [0, 0, 0], 0.0, 0.0))
     out, _ = check_matches_reference(gpu, below)
     assert np.all(out == 0.0)
 
 
 def test_relief_shadow_blocks_a_low_light(gpu, make_scene, basis, booth):
-    height = np.zeros((6, 12))
-    height[:, 6] = 0.02
-    maps = surfaces.uniform(basis, 0.5, pixels=(12, 6), size_m=(0.012, 0.006), height_m=height)
-    spot = single_texel_booth(booth, 5, 15)
-    scene = make_scene(maps, pitch_deg=90.0, source="spot", booth_=spot, pivot=(-0.38, 0.0, 0.0), offset=(0, 0, 0),
-                       observer=(-0.38, 0.5, 0.0))
-    out, _ = check_matches_reference(gpu, scene)
+    out, _ = check_matches_reference(gpu, ridge_shadow(make_scene, basis, booth))
     assert np.all(out[1:-1, :5, 1] == 0.0)
     assert np.all(out[:, 8:, 1] > 0.0)
 
