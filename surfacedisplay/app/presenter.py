@@ -24,6 +24,7 @@ from typing import Any
 from surfacedisplay.display.final_pass import shader_inputs
 from surfacedisplay.render.gpu.program import FullscreenPass
 from surfacedisplay.render.gpu.texel_grid import texel_grid_uniforms
+from surfacedisplay.render.gpu.uploads import nearest_sampling
 
 #: How a frame was presented.
 GRID = "grid"
@@ -64,12 +65,10 @@ class TexelGridPresenter:
         return DIRECT
 
     def _grid_target(self, size: tuple[int, int]) -> tuple[Any, Any, Any]:
-        import moderngl
-
         if size not in self._targets:
             codes = self.ctx.texture(size, 4, dtype="f4")
             counts = self.ctx.texture(size, 4, dtype="f4")
-            counts.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            nearest_sampling(counts)
             self._targets[size] = (codes, counts, self.ctx.framebuffer(color_attachments=[codes, counts]))
         return self._targets[size]
 

@@ -17,9 +17,7 @@ from typing import Any
 import numpy as np
 
 from surfacedisplay.errors import DeviceError
-
-#: OpenGL version the renderer needs.
-GL_MAJOR, GL_MINOR = 4, 3
+from surfacedisplay.render.gpu.context import GL_MAJOR, GL_MINOR, REQUIRED_GL
 
 
 def _gil_free_gl_finish(glfw: Any) -> Any:
@@ -120,7 +118,7 @@ class LiveWindow:
                 glfw.set_input_mode(window, glfw.CURSOR, glfw.CURSOR_HIDDEN)
             glfw.set_key_callback(window, self._on_key)
             try:
-                self.ctx = moderngl.create_context(require=GL_MAJOR * 100 + GL_MINOR * 10)
+                self.ctx = moderngl.create_context(require=REQUIRED_GL)
             except Exception as error:  # noqa: BLE001 - moderngl raises plain Exceptions
                 raise DeviceError(f"live window: no OpenGL {GL_MAJOR}.{GL_MINOR} context ({error})") from None
             self._gl_finish = _gil_free_gl_finish(glfw)

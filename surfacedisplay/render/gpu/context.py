@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from surfacedisplay.errors import DeviceError
 
-#: The GLSL version the shaders are written for (SSBOs, bitfieldReverse, texelFetch).
-REQUIRED_GL = 430
+#: The OpenGL version the shaders are written for (SSBOs, bitfieldReverse, texelFetch): 4.3 core.
+GL_MAJOR, GL_MINOR = 4, 3
+#: That version as moderngl's ``require`` code (and the GLSL ``#version`` number).
+REQUIRED_GL = GL_MAJOR * 100 + GL_MINOR * 10
 
 
 def create_headless_context():
@@ -28,7 +30,7 @@ def create_headless_context():
     try:
         return moderngl.create_standalone_context(backend="egl", require=REQUIRED_GL)
     except Exception as error:  # noqa: BLE001 - glcontext raises plain Exceptions
-        raise DeviceError(f"cannot create a headless OpenGL {REQUIRED_GL // 100}.{REQUIRED_GL // 10 % 10} context through EGL ({error})") from None
+        raise DeviceError(f"cannot create a headless OpenGL {GL_MAJOR}.{GL_MINOR} context through EGL ({error})") from None
 
 
 def describe(ctx) -> dict[str, str]:

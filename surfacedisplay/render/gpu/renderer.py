@@ -47,6 +47,7 @@ from surfacedisplay.render.gpu.final import final_pass_inputs
 from surfacedisplay.render.gpu.program import FullscreenPass
 from surfacedisplay.render.gpu.uploads import (
     check_map_dtype,
+    nearest_sampling,
     upload_horizon,
     upload_mask,
     upload_pyramid,
@@ -556,8 +557,6 @@ class GpuRenderer:
         return self._final_program
 
     def _final_pass(self, scene, xyz_texture, framebuffer, display, output_bits, dither, flare) -> None:
-        import moderngl  # optional heavy dependency: only a drawing renderer needs it
-
         program = self._final_program_get()
         width, height = framebuffer.size
         inputs = final_pass_inputs(scene, display, output_bits=output_bits, dither=dither, viewport_height=height, flare=flare)
@@ -566,7 +565,7 @@ class GpuRenderer:
 
         def build_lut():
             texture = self.ctx.texture((inputs.lut_texture.shape[1], 1), 3, inputs.lut_texture.tobytes(), dtype="f4")
-            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            nearest_sampling(texture)
             return texture
 
         lut = self._lut.get((display,), build_lut)

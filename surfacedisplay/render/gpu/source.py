@@ -29,8 +29,9 @@ from importlib import resources
 from surfacedisplay.config.suggest import did_you_mean
 from surfacedisplay.errors import InputError, SurfaceDisplayError
 from surfacedisplay.render.gpu.constants import SHADER_CONSTANTS, glsl_literal
+from surfacedisplay.render.gpu.context import REQUIRED_GL
 
-GLSL_VERSION = "430 core"
+GLSL_VERSION = f"{REQUIRED_GL} core"
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 _DEFINE_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _DEFINE_VALUE = re.compile(r"^[A-Za-z0-9_.+\-]*$")

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.render.gpu.constants import PYRAMID_BORDER
 
 if TYPE_CHECKING:  # pragma: no cover
     from surfacedisplay.lighting import MipPyramid
@@ -30,8 +31,9 @@ def check_map_dtype(dtype: str) -> str:
     return dtype
 
 
-def _nearest(texture) -> None:
-    import moderngl
+def nearest_sampling(texture) -> None:
+    """Sample a texture at its texels only (NEAREST filtering, no wrap-around); every pass reads with ``texelFetch``."""
+    import moderngl  # optional heavy dependency: only an upload needs it
 
     texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
     texture.repeat_x = False
@@ -97,13 +99,13 @@ def upload_surface(ctx, maps: "MaterialMaps", dtype: str = "f4") -> SurfaceTextu
 
     def plain(values: np.ndarray, components: int):
         texture = ctx.texture((w, h), components, np.ascontiguousarray(values, dtype=np_dtype).tobytes(), dtype=dtype)
-        _nearest(texture)
+        nearest_sampling(texture)
         return texture
 
     def array(values: np.ndarray):
         data, layers = _layers(values, dtype)
         texture = ctx.texture_array((w, h, layers), 4, data.tobytes(), dtype=dtype)
-        _nearest(texture)
+        nearest_sampling(texture)
         return texture
 
     return SurfaceTextures(
@@ -116,8 +118,6 @@ def upload_surface(ctx, maps: "MaterialMaps", dtype: str = "f4") -> SurfaceTextu
     )
 
 
-#: Zero texels around every level in its pyramid layer (pyramid.glsl's SD_PYRAMID_BORDER).
-PYRAMID_BORDER = 3
 #: Most levels (array layers) a light pyramid may have.
 PYRAMID_MAX_LEVELS = 24
 
@@ -182,7 +182,7 @@ def upload_pyramid(ctx, pyramid: "MipPyramid") -> PyramidTexture:
         raise InputError(f"light pyramid: {pyramid.max_level + 1} levels, the shader holds {PYRAMID_MAX_LEVELS}")
     layers = pyramid_layers(pyramid)
     texture = ctx.texture_array((layers.shape[2], layers.shape[1], layers.shape[0]), 1, layers.tobytes(), dtype="f4")
-    _nearest(texture)
+    nearest_sampling(texture)
     h0, w0 = pyramid.levels[0].shape
     sizes = [(int(level.shape[1]), int(level.shape[0])) for level in pyramid.levels]
     return PyramidTexture(texture, sizes, pyramid.max_level, (int(w0), int(h0)))
@@ -216,7 +216,7 @@ def upload_horizon(ctx, horizon: "HorizonMap | None", dtype: str = "f4") -> Hori
     k, h, w = angles.shape
     pairs = np.stack([angles, np.roll(angles, -1, axis=0)], axis=-1)  # (K, H, W, 2)
     texture = ctx.texture_array((w, h, k), 2, np.ascontiguousarray(pairs, dtype=MAP_DTYPES[dtype]).tobytes(), dtype=dtype)
-    _nearest(texture)
+    nearest_sampling(texture)
     return HorizonTexture(texture, int(k))
 
 
@@ -225,5 +225,5 @@ def upload_mask(ctx, mask: np.ndarray):
     mask = np.asarray(mask, dtype=bool)
     h, w = mask.shape
     texture = ctx.texture((w, h), 1, np.ascontiguousarray(np.where(mask, 255, 0), dtype=np.uint8).tobytes(), dtype="f1")
-    _nearest(texture)
+    nearest_sampling(texture)
     return texture

@@ -18,6 +18,7 @@ from surfacedisplay.display import AngularQuadric, DisplayModel, FalloffModel, F
 from surfacedisplay.display.final_pass import final_pass, predicted_flare_xyz, shader_inputs, view_angles
 from surfacedisplay.display.lut import COUNT_MAX, LUT_SIZE
 from surfacedisplay.render.gpu.renderer import FINAL_SAMPLERS, final_pass_program
+from surfacedisplay.render.gpu.uploads import nearest_sampling
 
 pytestmark = pytest.mark.gl
 
@@ -70,8 +71,6 @@ def scene():
 
 def run_gl(ctx, model, target, lights, output_bits):
     """Codes and (counts, out-of-gamut flag) of the shipped final pass, row 0 at the top."""
-    import moderngl  # the GL tests' one heavy dependency
-
     inputs = shader_inputs(model, output_bits=output_bits, viewport_height=HEIGHT, lights=lights)
     with ctx:
         shader = final_pass_program(ctx)
@@ -85,7 +84,7 @@ def run_gl(ctx, model, target, lights, output_bits):
             shader.set(inputs.uniforms)
             shader.set(GEOMETRY)
             for texture, name in ((lut, "sd_lut"), (xyz, "u_xyz")):
-                texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+                nearest_sampling(texture)
                 texture.use(FINAL_SAMPLERS[name])
             framebuffer.use()
             ctx.viewport = (0, 0, WIDTH, HEIGHT)
