@@ -23,19 +23,20 @@ import moderngl
 import numpy as np
 from surfacedisplay.render import reference
 from surfacedisplay.render.gpu import GpuRenderer
+from surfacedisplay.render.gpu.context import GL_MAJOR, GL_MINOR, REQUIRED_GL
 from surfacedisplay.render.scene_yaml import load_scene
 from surfacedisplay.spectral import delta_e00, illuminant_xyz
 
 assert glfw.init()
-glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 4)
-glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
+glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, GL_MAJOR)
+glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, GL_MINOR)
 glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
 glfw.window_hint(glfw.VISIBLE, glfw.FALSE)
 scene = load_scene("impasto")
 h, w = scene.shape
 window = glfw.create_window(w, h, "gpu renderer", None, None)
 glfw.make_context_current(window)
-ctx = moderngl.create_context(require=430)
+ctx = moderngl.create_context(require=REQUIRED_GL)
 gpu = GpuRenderer(ctx=ctx)
 xyz = gpu.render(scene)
 parts = reference.render_components(scene)
