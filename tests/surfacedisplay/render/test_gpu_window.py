@@ -12,6 +12,7 @@ import subprocess
 import sys
 
 import pytest
+from tolerances import GPU_MAX_DELTA_E00
 
 pytestmark = pytest.mark.windowed
 
@@ -22,19 +23,20 @@ import moderngl
 import numpy as np
 from surfacedisplay.render import reference
 from surfacedisplay.render.gpu import GpuRenderer
+from surfacedisplay.render.gpu.context import GL_MAJOR, GL_MINOR, REQUIRED_GL
 from surfacedisplay.render.scene_yaml import load_scene
 from surfacedisplay.spectral import delta_e00, illuminant_xyz
 
 assert glfw.init()
-glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 4)
-glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
+glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, GL_MAJOR)
+glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, GL_MINOR)
 glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
 glfw.window_hint(glfw.VISIBLE, glfw.FALSE)
 scene = load_scene("impasto")
 h, w = scene.shape
 window = glfw.create_window(w, h, "gpu renderer", None, None)
 glfw.make_context_current(window)
-ctx = moderngl.create_context(require=430)
+ctx = moderngl.create_context(require=REQUIRED_GL)
 gpu = GpuRenderer(ctx=ctx)
 xyz = gpu.render(scene)
 parts = reference.render_components(scene)
@@ -59,12 +61,12 @@ print(json.dumps({
 
 
 
-def test_renderer_on_a_glfw_window_context(x_display):
-    env = {**os.environ, "DISPLAY": x_display}
+def test_renderer_on_a_glfw_window_context(xvfb):
+    env = {**os.environ, "DISPLAY": xvfb()}
     done = subprocess.run([sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
     result = json.loads(done.stdout.strip().splitlines()[-1])
-    assert result["max_delta_e"] <= 0.05
+    assert result["max_delta_e"] <= GPU_MAX_DELTA_E00
     assert result["screen_shape"][:2] == [48, 64]
     assert result["screen_max"] > 200  # exposure maps the brightest pixel near full scale
     assert result["renderer"]
