@@ -8,15 +8,17 @@ compiles it, and knows two sets of uniform names:
 * ``uniforms``: the uniforms this program's source declares once its
   defines are applied (:func:`~surfacedisplay.render.gpu.source.declared_uniforms`).
   The shaders declare each uniform under the conditions of the code that
-  reads it, so the compiled program must use every one of them: one it does
-  not use is an error at build time (the declaration is not guarded like
-  its use);
+  reads it, so the compiled program should use every one of them. A driver
+  may still drop a declared uniform it proves dead (constant folding); such
+  names are kept in ``optimised_out`` and skipped when set, never an error
+  at run time. On llvmpipe no variant has any (a test checks every variant,
+  so a declaration not guarded like its use is caught in CI);
 * ``known``: the uniforms the entry file declares under any defines.
 
-:meth:`FullscreenPass.set` sets the uniforms of ``uniforms``, skips those a
-variant's defines compile out (in ``known``, not in ``uniforms``) and
-refuses any other name, so a misspelt uniform is an error, never a silent
-no-op.
+:meth:`FullscreenPass.set` sets the uniforms the program uses, skips those a
+variant's defines compile out (in ``known``, not in ``uniforms``) or the
+driver optimised out, and refuses any other name, so a misspelt uniform is an
+error, never a silent no-op.
 """
 
 from __future__ import annotations
@@ -60,14 +62,16 @@ class FullscreenPass:
     source : str
         The composed fragment source.
     uniforms : frozenset of str
-        Uniforms this program declares (and uses).
+        Uniforms this program's source declares.
+    optimised_out : frozenset of str
+        Declared uniforms the driver dropped as dead (empty on llvmpipe).
     known : frozenset of str
         Uniforms the entry file declares under any defines.
 
     Raises
     ------
     ShaderCompileError
-        A compile or link error, or a declared uniform the program does not use.
+        A compile or link error, or a uniform the program uses that the source scan did not find.
     """
 
     def __init__(
@@ -86,23 +90,16 @@ class FullscreenPass:
         self.source = compose(entry, defines, allowed)
         declared = declared_uniforms(self.source)
         self.uniforms = frozenset(declared)
-        self.known = uniforms_anywhere(entry)
+        self.known = uniforms_anywhere(entry) | self.uniforms
         self.program = build_program(ctx, compose(VERTEX_ENTRY), self.source, self.label)
         active = {name for name in self.program if isinstance(self.program[name], moderngl.Uniform)}
-        unused = sorted(self.uniforms - active, key=declared.__getitem__)
         undeclared = sorted(active - self.uniforms)
-        if unused or undeclared:
+        if undeclared:
             self.program.release()
-            if unused:
-                lines = tuple(declared[name] for name in unused)
-                message = (
-                    f"shader {self.label}: uniform {unused[0]} (line {lines[0]}) is declared but the program does not use it "
-                    "(declare it under the #if of the code that reads it)"
-                )
-            else:
-                lines = ()
-                message = f"shader {self.label}: the program uses uniform {undeclared[0]}, which declared_uniforms did not find"
-            raise ShaderCompileError(f"{message}\n{numbered(self.source, lines)}", self.source, "", lines)
+            raise ShaderCompileError(
+                f"shader {self.label}: the program uses uniform {undeclared[0]}, which declared_uniforms did not find\n"
+                f"{numbered(self.source, ())}", self.source, "", ())
+        self.optimised_out = frozenset(self.uniforms - active)
         self.vao = ctx.vertex_array(self.program, [])
 
     def __contains__(self, name: object) -> bool:
@@ -145,7 +142,7 @@ class FullscreenPass:
             A name the entry file never declares (a misspelt uniform).
         """
         for name, value in values.items():
-            if self.uses(name):
+            if self.uses(name) and name not in self.optimised_out:
                 self.program[name].value = value
 
     def draw(self) -> None:

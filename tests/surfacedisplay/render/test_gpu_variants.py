@@ -153,7 +153,8 @@ def test_every_variant_uses_exactly_the_uniforms_it_declares(make_gpu):
         shader = gpu.program(variant)
         assert shader.uniforms <= known
         active = {name for name in shader.program if name.startswith("u_")}
-        assert active == set(shader.uniforms), variant.name
+        assert active == set(shader.uniforms), variant.name  # declarations guarded like their use
+        assert shader.optimised_out == frozenset(), variant.name
     assert gpu.program(Variant(frozenset(), 6)).uniforms == frozenset()
     assert gpu.program(Variant.all_effects(6, 6)).uniforms == known - {"u_white_xyz", "u_constant_normal"}
 
@@ -175,14 +176,21 @@ def test_a_misspelt_uniform_is_an_error(gpu, scenes):
             final.release()
 
 
-def test_a_declared_uniform_the_program_does_not_use_is_an_error(gpu, monkeypatch):
-    """A declaration not guarded like the code reading it (here: an extra one) fails at build time, with its line."""
+def test_a_declared_uniform_the_driver_drops_is_skipped_not_an_error(gpu, monkeypatch):
+    """A declaration the program does not use (a driver may drop dead uniforms) is recorded and skipped when set."""
     composed = glsl.compose("magnify.frag.glsl")
     monkeypatch.setattr("surfacedisplay.render.gpu.program.compose",
                         lambda entry, *args: composed.replace("uniform sampler2D u_counts;", "uniform sampler2D u_counts;\nuniform float u_unused;")
                         if entry == "magnify.frag.glsl" else glsl.compose(entry, *args))
-    with gpu.activate(), pytest.raises(ShaderCompileError, match=r"uniform u_unused \(line \d+\) is declared but the program does not use it"):
-        FullscreenPass(gpu.ctx, "magnify.frag.glsl")
+    with gpu.activate():
+        shader = FullscreenPass(gpu.ctx, "magnify.frag.glsl")
+        try:
+            assert shader.optimised_out == frozenset({"u_unused"})
+            shader.set({"u_unused": 1.0})  # declared, dropped by the driver: skipped
+            with pytest.raises(InputError, match="declares no uniform 'u_unsued'"):
+                shader.set({"u_unsued": 1.0})
+        finally:
+            shader.release()
 
 
 def test_compile_error_shows_numbered_source(gpu):
