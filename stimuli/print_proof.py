@@ -35,7 +35,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from stimuli.params import Params
-from stimuli.registry import register
+from stimuli.registry import GENERATORS
 from surfacedisplay.config.errors import ConfigError
 from surfacedisplay.config.limits import MAX_STIMULUS_IMAGE_BYTES
 from surfacedisplay.config.reader import read_bytes
@@ -151,7 +151,7 @@ def _separation(image: str | None, width_mm: float, texel_mm: float, colours: in
     return inks, index, name
 
 
-@register("print", schema=SCHEMA)
+@GENERATORS.register("print", schema=SCHEMA)
 def print_proof(params: Mapping[str, Any]):
     """A photograph printed on matte/canvas or glossy/smooth paper (see the module docstring).
 

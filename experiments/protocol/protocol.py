@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from experiments import tasks
+from experiments.tasks import TASKS, Task
 from experiments.protocol import loader
 from experiments.protocol.model import Design, Metadata, ProcedureSpec, ResponseSpec
 
@@ -60,9 +60,9 @@ class Protocol:
         """Validate protocol text, paths resolving against ``base_dir`` (see :func:`loads_protocol`)."""
         return cls(**loader.parse_fields(text, file, base_dir))
 
-    def task(self) -> tasks.Task:
+    def task(self) -> Task:
         """A new :class:`~experiments.tasks.base.Task` for this protocol."""
-        return tasks.get(self.task_name)(self.task_parameters)
+        return TASKS.get(self.task_name)(self.task_parameters)
 
     @property
     def uses_procedures(self) -> bool:

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hard_case_scenes import light_at_the_horizon, observer_at_view_angle, ridge_shadow
 
 from surfacedisplay.geometry import DisplayPose
-from surfacedisplay.lighting import LightBooth, LightSource
+from surfacedisplay.lighting import LightBooth
 from surfacedisplay.materials import COS_PRODUCT_MIN
 from surfacedisplay.render import brute, reference, surfaces
 
@@ -35,12 +36,6 @@ def agree(scene, rtol, atol_cd_m2=1e-6):
     return ref, truth
 
 
-def observer_at_view_angle(scene, theta_rad, distance_m=0.5):
-    centre = scene.pose.screen_frame.origin_m
-    rotation = scene.pose.rotation
-    return centre + distance_m * (rotation @ np.array([0.0, np.sin(theta_rad), np.cos(theta_rad)]))
-
-
 def test_view_at_89_9_degrees(make_scene):
     scene = make_scene()
     scene = scene.with_(observer_m=observer_at_view_angle(scene, np.radians(89.9)))
@@ -56,20 +51,9 @@ def test_extreme_roughness(make_scene, basis, alpha, rtol):
     assert truth[..., 1].max() > 1.0  # the mirror image of the panel is seen
 
 
-def single_texel_booth(booth, row, col, luminance=1e4):
-    image = np.zeros(booth.source("D65").luminance_cd_m2.shape)
-    image[row, col] = luminance
-    return booth.with_source(LightSource("spot", booth.source("D65").spectrum, image, booth.light_plane))
-
-
 def test_light_exactly_at_the_horizon_and_below(make_scene, booth):
-    spot = single_texel_booth(booth, 5, 8)
-    light = spot.source("spot")
-    centre = light.texel_positions_m()[5, 8]
-    half_texel_z = 0.5 * light.plane.length_b_m / light.luminance_cd_m2.shape[0]
     # an upright display whose plane contains the light's centre: the point light is exactly at the horizon
-    at = make_scene(source="spot", booth_=spot, pitch_deg=0.0, pivot=(0.0, centre[1] - 0.3, centre[2]), offset=(0, 0, 0),
-                    observer=(0.0, centre[1] - 0.3, centre[2] + 0.5))
+    at, facing_scene, below = light_at_the_horizon(make_scene, booth)
     ref = reference.render(at)
     truth = brute.render(at)
     check_sane(at, ref)
@@ -77,23 +61,17 @@ def test_light_exactly_at_the_horizon_and_below(make_scene, booth):
     # the median-cut light (at the texel's centre) has zero cosine: no diffuse light
     assert np.all(reference.render_components(at).illuminance_lx <= 1e-9)
     # what reaches the surface is the sliver of the texel in front of the plane: small next to facing it
-    facing = brute.render(at.with_(pose=DisplayPose([0.0, centre[1] - 0.3, centre[2]], [0, 0, 0], np.pi / 2, 0.0)))
+    facing = brute.render(facing_scene)
     assert truth[..., 1].max() < 0.05 * facing[..., 1].min()
     assert ref[..., 1].max() < 0.05 * facing[..., 1].min()
     # moved forward past the texel's edge the whole light is below the horizon: both exactly zero
-    below = at.with_(pose=DisplayPose([0.0, centre[1] - 0.3, centre[2] + half_texel_z + 1e-6], [0, 0, 0], 0.0, 0.0))
     ref, truth = agree(below, rtol=0.0, atol_cd_m2=0.0)
     assert np.all(ref == 0.0) and np.all(truth == 0.0)
 
 
 def test_relief_shadow_blocks_a_low_light(make_scene, basis, booth):
     # a ridge across the surface; a single light texel low behind it
-    height = np.zeros((6, 12))
-    height[:, 6] = 0.02
-    maps = surfaces.uniform(basis, 0.5, pixels=(12, 6), size_m=(0.012, 0.006), height_m=height)
-    spot = single_texel_booth(booth, 5, 15)
-    scene = make_scene(maps, pitch_deg=90.0, source="spot", booth_=spot, pivot=(-0.38, 0.0, 0.0), offset=(0, 0, 0),
-                       observer=(-0.38, 0.5, 0.0))
+    scene = ridge_shadow(make_scene, basis, booth)
     ref = reference.render(scene)
     truth = brute.render(scene)
     check_sane(scene, ref)
