@@ -228,11 +228,6 @@ def combine_scenes(points: Sequence[Measurement], how: str = "mean") -> list[Mea
     return out
 
 
-def worst_case(points: Sequence[Measurement]) -> list[Measurement]:
-    """Each setting measured on every scene, scored by its largest error and time over the scenes."""
-    return combine_scenes(points, "worst")
-
-
 def analyse(points: Sequence[Measurement], metric: str = "mean", time: str = "ms",
             combine: str = "mean") -> dict[str, dict[str, list[Measurement]]]:
     """Per scene (and combined over scenes when there are several): all points and the front."""

@@ -93,14 +93,6 @@ class ResponseSpec:
     timeout_s: float | None = None
     on_timeout: str = "repeat"
 
-    def action_of(self, key: str) -> str | None:
-        """The action a key is mapped to (``None``: unmapped)."""
-        return self.keys.get(key)
-
-    def keys_for(self, action: str) -> tuple[str, ...]:
-        """Every key mapped to ``action``."""
-        return tuple(k for k, a in self.keys.items() if a == action)
-
 
 @dataclass(frozen=True)
 class Protocol:

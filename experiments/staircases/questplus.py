@@ -172,11 +172,6 @@ class QuestPlus:
         """The posterior over the parameter grid (a copy), axes in parameter order."""
         return self._posterior.copy()
 
-    @property
-    def expected_entropy(self) -> np.ndarray:
-        """Expected posterior entropy after a trial at each stimulus value (nats)."""
-        return self._expected_entropies()
-
     def update(self, correct: Any, intensity: float | None = None) -> None:
         """Take the answer to a trial.
 

@@ -277,11 +277,6 @@ class PR655:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    @property
-    def is_open(self) -> bool:
-        """Whether the port is open."""
-        return self._serial is not None
-
     # -- commands ------------------------------------------------------------------------
     def set_exposure_ms(self, exposure_ms: int) -> None:
         """Set a fixed exposure (``SE``), 0 for adaptive."""

@@ -126,11 +126,3 @@ class Frame:
     def points_from_world(self, points_m: np.ndarray) -> np.ndarray:
         """World coordinates to frame coordinates: (..., 3) -> (..., 3), metres."""
         return (np.asarray(points_m, dtype=float) - self.origin_m) @ self.rotation
-
-    def directions_to_world(self, directions: np.ndarray) -> np.ndarray:
-        """Rotate directions from the frame to the world: (..., 3) -> (..., 3)."""
-        return np.asarray(directions, dtype=float) @ self.rotation.T
-
-    def directions_from_world(self, directions: np.ndarray) -> np.ndarray:
-        """Rotate directions from the world to the frame: (..., 3) -> (..., 3)."""
-        return np.asarray(directions, dtype=float) @ self.rotation

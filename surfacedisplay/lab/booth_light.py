@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import threading
 import time
-from typing import Any, Mapping
+from typing import Mapping
 
 import numpy as np
 
@@ -44,11 +44,6 @@ class SimulatedBoothLight:
         self._source = OFF
         self.switched_at_ns = time.perf_counter_ns()
         self.switch(source)
-
-    @classmethod
-    def from_booth(cls, booth: Any, source: str = "D65") -> "SimulatedBoothLight":
-        """The light of a :class:`surfacedisplay.lighting.LightBooth` as its sensor sees it."""
-        return cls(booth_sensor_spectra(booth), source)
 
     @property
     def names(self) -> tuple[str, ...]:

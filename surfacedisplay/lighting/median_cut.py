@@ -61,16 +61,6 @@ class MedianCutLights:
         """n, the number of lights."""
         return int(self.luminance_sum_cd_m2.shape[0])
 
-    def region_corners_ab(self) -> np.ndarray:
-        """(n, 4, 2) unit (a, b) of each region's four corners."""
-        h, w = self.image_shape
-        r0, r1, c0, c1 = (self.regions[:, i].astype(float) for i in range(4))
-        corners = np.stack(
-            [np.stack([c0 / w, r0 / h], -1), np.stack([c1 / w, r0 / h], -1), np.stack([c0 / w, r1 / h], -1), np.stack([c1 / w, r1 / h], -1)],
-            axis=1,
-        )
-        return corners
-
 
 def _summed_area(image: np.ndarray) -> np.ndarray:
     table = np.zeros((image.shape[0] + 1, image.shape[1] + 1))

@@ -55,11 +55,6 @@ class HorizonMap:
         """K, the number of azimuth sectors."""
         return int(self.angles_rad.shape[0])
 
-    @property
-    def sector_centres_rad(self) -> np.ndarray:
-        """(K,) sector centre azimuths, radians."""
-        return 2.0 * np.pi * np.arange(self.sectors) / self.sectors
-
     def sector_weights(self, azimuth_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Linear interpolation indices and weight for azimuths.
 
