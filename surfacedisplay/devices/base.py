@@ -19,6 +19,9 @@ the parts every driver needs, so a new device only writes its decoder:
   periods), and reconnects with exponential back-off after an unplug.
 * :class:`RawTrafficLog`: an optional log of every byte received and sent,
   with arrival stamps, that :func:`read_raw_log` reads back.
+* :class:`StoppableThread`: the start/stop of one daemon thread with a stop
+  event, which the reader thread, the twins' clocks and the simulated lab's
+  choreography share; :func:`poll_until` waits for a condition.
 
 A decoder rejects a frame by raising :class:`Rejected` with a
 :class:`DropReason`; the frame is then counted and never passed on.
@@ -64,6 +67,59 @@ def poll_until(predicate: Callable[[], bool], timeout_s: float, *, interval_s: f
             return False
         time.sleep(interval_s)
     return True
+
+
+class StoppableThread:
+    """One daemon thread running ``target`` until :meth:`stop` asks it to end.
+
+    ``target`` takes no arguments and returns when :attr:`stopping` is set
+    (it waits on that event between steps). :meth:`start` starts a thread
+    unless one runs, so a stopped thread can be started again.
+
+    Parameters
+    ----------
+    target
+        The thread's loop.
+    name
+        The thread's name.
+    """
+
+    def __init__(self, target: Callable[[], None], name: str) -> None:
+        self.target = target
+        self.name = name
+        #: Set by :meth:`stop`; the loop ends when it is set.
+        self.stopping = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    @property
+    def running(self) -> bool:
+        """Whether the thread runs."""
+        return self._thread is not None and self._thread.is_alive()
+
+    def start(self) -> None:
+        """Start the thread unless it runs."""
+        if self.running:
+            return
+        self.stopping.clear()
+        self._thread = threading.Thread(target=self.target, name=self.name, daemon=True)
+        self._thread.start()
+
+    def stop(self, timeout_s: float = 5.0) -> bool:
+        """Ask the thread to end and wait up to ``timeout_s`` for it.
+
+        Returns
+        -------
+        bool
+            Whether no thread runs any more (False: it did not end in time).
+        """
+        self.stopping.set()
+        thread = self._thread
+        if thread is not None:
+            thread.join(timeout_s)
+            if thread.is_alive():
+                return False
+        self._thread = None
+        return True
 
 
 class DropReason(str, enum.Enum):
@@ -654,8 +710,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
             self._owns_log = True
         self._lock = threading.Lock()
         self._new_sample = threading.Condition(self._lock)
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
+        self._reader = StoppableThread(self._run, f"sd-{name}")
         self._connected = False
         self._latest: Sample[T] | None = None
         self._listeners: list[Callable[[Sample[T]], None]] = []
@@ -675,22 +730,13 @@ class ThreadedDriver(abc.ABC, Generic[T]):
     # -- lifecycle ------------------------------------------------------------------------
     def start(self) -> "ThreadedDriver[T]":
         """Start the reader thread (it connects on its own and keeps reconnecting)."""
-        if self._thread is not None and self._thread.is_alive():
-            return self
-        self._stop.clear()
-        self._thread = threading.Thread(target=self._run, name=f"sd-{self.name}", daemon=True)
-        self._thread.start()
+        self._reader.start()
         return self
 
     def stop(self, timeout_s: float = 5.0) -> None:
         """Stop the reader thread and close the transport."""
-        self._stop.set()
-        thread = self._thread
-        if thread is not None:
-            thread.join(timeout_s)
-            if thread.is_alive():
-                raise DeviceError(f"{self.name}: reader thread did not stop within {timeout_s} s")
-        self._thread = None
+        if not self._reader.stop(timeout_s):
+            raise DeviceError(f"{self.name}: reader thread did not stop within {timeout_s} s")
 
     def close(self) -> None:
         """Stop and close the raw log if this driver opened it."""
@@ -707,7 +753,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
     @property
     def running(self) -> bool:
         """Whether the reader thread runs."""
-        return self._thread is not None and self._thread.is_alive()
+        return self._reader.running
 
     @property
     def connected(self) -> bool:
@@ -898,7 +944,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
 
     def _run(self) -> None:
         failures = 0
-        while not self._stop.is_set():
+        while not self._reader.stopping.is_set():
             try:
                 self._open_transport()
             except Exception as error:  # noqa: BLE001 - any failure to open is retried
@@ -906,7 +952,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
                 with self._lock:
                     self._open_failures += 1
                 self.last_error = str(error) if isinstance(error, (DeviceError, OSError)) else f"{type(error).__name__}: {error}"
-                self._stop.wait(self.backoff.delay_s(failures))
+                self._reader.stopping.wait(self.backoff.delay_s(failures))
                 continue
             failures = 0
             with self._lock:
@@ -916,7 +962,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
                 self.raw_log.event(f"connect {self._description()}")
             try:
                 self._on_connect()
-                while not self._stop.is_set():
+                while not self._reader.stopping.is_set():
                     frames, arrival_ns = self._read_frames(READ_TIMEOUT_S)
                     for frame in frames:
                         self._handle(frame, arrival_ns)
@@ -936,8 +982,8 @@ class ThreadedDriver(abc.ABC, Generic[T]):
                         self.last_error = f"close: {type(error).__name__}: {error}"
                 self._count_drops(self.framer.reset().drops)
                 self._on_disconnect()
-            if not self._stop.is_set() and failures:
-                self._stop.wait(self.backoff.delay_s(failures))
+            if not self._reader.stopping.is_set() and failures:
+                self._reader.stopping.wait(self.backoff.delay_s(failures))
 
     def _description(self) -> str:
         return self.transport.description if self.transport is not None else self.name

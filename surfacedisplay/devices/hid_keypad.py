@@ -23,6 +23,7 @@ import time
 from collections import deque
 from typing import Any, Protocol
 
+from surfacedisplay.devices.base import StoppableThread
 from surfacedisplay.devices.key_event import KeyEvent
 from surfacedisplay.errors import DeviceError
 
@@ -114,14 +115,13 @@ class HidKeypad:
         self.reports = 0
         self.ignored_reports = 0
         self.connected = True
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
-        if threaded:
-            self._thread = threading.Thread(target=self._read_loop, name=f"{name}-reader", daemon=True)
-            self._thread.start()
+        self._threaded = bool(threaded)
+        self._reader = StoppableThread(self._read_loop, f"{name}-reader")
+        if self._threaded:
+            self._reader.start()
 
     def _read_loop(self) -> None:
-        while not self._stop.is_set():
+        while not self._reader.stopping.is_set():
             try:
                 report = self._handle.read(64, 20)
             except (OSError, ValueError) as error:
@@ -183,7 +183,7 @@ class HidKeypad:
         DeviceError
             When the keypad is unplugged (hidapi's read fails).
         """
-        if self._thread is None:
+        if not self._threaded:
             return self._poll_inline(timeout_s)
         deadline = time.perf_counter() + max(0.0, timeout_s)
         with self._ready:
@@ -236,9 +236,7 @@ class HidKeypad:
 
     def close(self) -> None:
         """Stop the reader and close the hidapi handle."""
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join(timeout=1.0)
+        self._reader.stop(timeout_s=1.0)
         try:
             self._handle.close()
         except OSError:

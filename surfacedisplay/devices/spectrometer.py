@@ -216,7 +216,7 @@ class _SpectrumDriver(ThreadedDriver[BoothSpectrum]):
         """For polled instruments: True when the next acquisition is due (else wait a little)."""
         now = time.perf_counter()
         if now < self._next_t:
-            self._stop.wait(min(timeout_s, self._next_t - now))
+            self._reader.stopping.wait(min(timeout_s, self._next_t - now))
             return False
         self._next_t = max(self._next_t + self.nominal_period_s, now)
         return True

@@ -17,6 +17,7 @@ import time
 from collections import deque
 from collections.abc import Callable
 
+from surfacedisplay.devices.base import StoppableThread
 from surfacedisplay.devices.pty import PtyPort
 
 
@@ -39,8 +40,7 @@ class PeriodicTwin(abc.ABC):
             raise ValueError(f"{name}: period must be positive, got {period_s}")
         self.name = name
         self.period_s = float(period_s)
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
+        self._clock = StoppableThread(self._run, f"twin-{name}")
         self._lock = threading.Lock()
         self._injected: deque[bytes | Callable[[], bytes]] = deque()
         self._silent_until = 0.0
@@ -54,18 +54,12 @@ class PeriodicTwin(abc.ABC):
     # -- lifecycle ---------------------------------------------------------------------
     def start(self) -> "PeriodicTwin":
         """Start emitting."""
-        if self._thread is None or not self._thread.is_alive():
-            self._stop.clear()
-            self._thread = threading.Thread(target=self._run, name=f"twin-{self.name}", daemon=True)
-            self._thread.start()
+        self._clock.start()
         return self
 
     def stop(self) -> None:
         """Stop emitting (the port stays as it is)."""
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join(5.0)
-        self._thread = None
+        self._clock.stop()
 
     def close(self) -> None:
         """Stop and release the transport."""
@@ -117,12 +111,12 @@ class PeriodicTwin(abc.ABC):
 
     def _wait(self, timeout_s: float) -> None:
         """Wait until the next tick (serial twins read commands meanwhile)."""
-        self._stop.wait(timeout_s)
+        self._clock.stopping.wait(timeout_s)
 
     # -- the clock ---------------------------------------------------------------------------
     def _run(self) -> None:
         next_t = time.perf_counter()
-        while not self._stop.is_set():
+        while not self._clock.stopping.is_set():
             now = time.perf_counter()
             if now < next_t:
                 self._wait(next_t - now)
@@ -195,7 +189,7 @@ class SerialTwin(PeriodicTwin):
 
     def _wait(self, timeout_s: float) -> None:
         if not self.port.connected:
-            self._stop.wait(timeout_s)
+            self._clock.stopping.wait(timeout_s)
             return
         data = self.port.read(timeout_s)
         if not data:

@@ -31,6 +31,7 @@ import threading
 import time
 from typing import Any
 
+from surfacedisplay.devices.base import StoppableThread
 from surfacedisplay.devices.key_event import KeyEvent
 from surfacedisplay.devices.pty import PtyPort
 from surfacedisplay.errors import DeviceError
@@ -242,10 +243,9 @@ class SimulatedXidPad:
         self.commands: list[bytes] = []
         self._rt_zero_ns = time.perf_counter_ns()
         self._pending = bytearray()
-        self._stop = threading.Event()
         self._lock = threading.Lock()
-        self._thread = threading.Thread(target=self._serve, name="xid-twin", daemon=True)
-        self._thread.start()
+        self._serving = StoppableThread(self._serve, "xid-twin")
+        self._serving.start()
 
     @property
     def path(self) -> str:
@@ -253,7 +253,7 @@ class SimulatedXidPad:
         return self.port.path
 
     def _serve(self) -> None:
-        while not self._stop.is_set():
+        while not self._serving.stopping.is_set():
             data = self.port.read(timeout_s=0.02)
             if not data:
                 continue
@@ -311,6 +311,5 @@ class SimulatedXidPad:
 
     def close(self) -> None:
         """Stop answering and close the pty."""
-        self._stop.set()
-        self._thread.join(timeout=1.0)
+        self._serving.stop(timeout_s=1.0)
         self.port.close()

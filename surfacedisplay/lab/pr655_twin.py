@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from surfacedisplay.devices.base import StoppableThread
 from surfacedisplay.devices.pr655 import format_status, spectrum_xyz, wavelengths_for
 from surfacedisplay.devices.pty import PtyPort
 from surfacedisplay.display.flare import FlareLights, ScreenReflectance, diffuse_flare, specular_flare_from_lights
@@ -157,8 +158,7 @@ class PR655Twin:
         self.time_scale = float(time_scale)
         self._rng = np.random.default_rng(seed)
         self.port = PtyPort(name)
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
+        self._answering = StoppableThread(self._run, "twin-pr655")
         self._input = bytearray()
         self._remote = False
         self._exposure_ms = 0
@@ -181,18 +181,12 @@ class PR655Twin:
 
     def start(self) -> "PR655Twin":
         """Start answering in a thread."""
-        if self._thread is None or not self._thread.is_alive():
-            self._stop.clear()
-            self._thread = threading.Thread(target=self._run, name="twin-pr655", daemon=True)
-            self._thread.start()
+        self._answering.start()
         return self
 
     def stop(self) -> None:
         """Stop answering."""
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join(5.0)
-        self._thread = None
+        self._answering.stop()
 
     def close(self) -> None:
         """Stop and remove the pty."""
@@ -276,9 +270,9 @@ class PR655Twin:
 
     # -- the protocol -------------------------------------------------------------------
     def _run(self) -> None:
-        while not self._stop.is_set():
+        while not self._answering.stopping.is_set():
             if not self.port.connected:
-                self._stop.wait(0.01)
+                self._answering.stopping.wait(0.01)
                 continue
             data = self.port.read(timeout_s=0.02)
             if data:
@@ -367,7 +361,7 @@ class PR655Twin:
             exposure_s = self._exposure_ms / 1000.0
         else:
             exposure_s = float(np.clip(2.0 / max(luminance_cd_m2, 1e-6), 0.005, 6.0))
-        self._stop.wait(exposure_s * self.time_scale)
+        self._answering.stopping.wait(exposure_s * self.time_scale)
 
     def _noisy(self, radiance: np.ndarray) -> np.ndarray:
         noise = self.noise

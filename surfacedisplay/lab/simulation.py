@@ -20,12 +20,12 @@ this module only moves them:
 from __future__ import annotations
 
 import math
-import threading
 import time
 from typing import Any
 
 import numpy as np
 
+from surfacedisplay.devices.base import StoppableThread
 from surfacedisplay.devices.head_tracker import HeadPath
 from surfacedisplay.errors import InputError
 
@@ -135,8 +135,7 @@ class Choreography:
         self.faults = bool(faults)
         self.step_s = float(step_s)
         self.transform = _tracker_transform(devices, transform)
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
+        self._mover = StoppableThread(self._run, "sd-choreography")
         self.events: list[tuple[float, str]] = []
         light = devices.booth_light
         self._sources = [] if light is None else [scene.source_name] + [n for n in light.names if n != scene.source_name]
@@ -145,18 +144,12 @@ class Choreography:
         """Start moving (the motion's time 0 is now)."""
         if self.motion == "static" and not self.faults:
             return self
-        if self._thread is None:
-            self._stop.clear()
-            self._thread = threading.Thread(target=self._run, name="sd-choreography", daemon=True)
-            self._thread.start()
+        self._mover.start()
         return self
 
     def stop(self) -> None:
         """Stop moving (twins keep their last state; an unplugged cable is pushed back)."""
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join(5.0)
-            self._thread = None
+        self._mover.stop()
         accel = self.devices.twins.get("accelerometer")
         if accel is not None and not accel.port.connected:
             accel.replug()
@@ -187,7 +180,7 @@ class Choreography:
         if self.motion == "demo" and head is not None and centre is not None:
             # the twin interpolates the path at every datagram: each one carries a new position
             head.set_path(HeadPath.sway(centre, HEAD_SWAY_CM, HEAD_PERIOD_S))
-        while not self._stop.wait(self.step_s):
+        while not self._mover.stopping.wait(self.step_s):
             t = time.perf_counter() - t0
             if self.motion == "demo":
                 if accel is not None:
