@@ -69,6 +69,14 @@ def poll_until(predicate: Callable[[], bool], timeout_s: float, *, interval_s: f
     return True
 
 
+def close_quietly(resource: Any) -> None:
+    """Call ``resource.close()`` and ignore whatever it raises (a port or device that is already gone)."""
+    try:
+        resource.close()
+    except Exception:  # noqa: BLE001 - pyserial, hidapi and seabreeze raise their own types on a dead device
+        pass
+
+
 class StoppableThread:
     """One daemon thread running ``target`` until :meth:`stop` asks it to end.
 
@@ -294,10 +302,7 @@ class SerialTransport:
     def close(self) -> None:
         port, self._serial = self._serial, None
         if port is not None:
-            try:
-                port.close()
-            except Exception:  # noqa: BLE001 - the port is already gone
-                pass
+            close_quietly(port)
 
     def read(self, timeout_s: float) -> bytes:
         import serial

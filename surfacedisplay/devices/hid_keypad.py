@@ -23,7 +23,7 @@ import time
 from collections import deque
 from typing import Any, Protocol
 
-from surfacedisplay.devices.base import StoppableThread
+from surfacedisplay.devices.base import StoppableThread, close_quietly
 from surfacedisplay.devices.key_event import KeyEvent
 from surfacedisplay.errors import DeviceError
 
@@ -237,10 +237,7 @@ class HidKeypad:
     def close(self) -> None:
         """Stop the reader and close the hidapi handle."""
         self._reader.stop(timeout_s=1.0)
-        try:
-            self._handle.close()
-        except OSError:
-            pass
+        close_quietly(self._handle)
 
 
 class SimulatedHidKeypad:

@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from surfacedisplay.devices.base import close_quietly
 from surfacedisplay.spectral.radiometry import radiance_to_xyz
 from surfacedisplay.errors import DeviceError
 
@@ -453,10 +454,7 @@ class PR655:
         port, self._serial = self._serial, None
         self._buffer.clear()
         if port is not None:
-            try:
-                port.close()
-            except Exception:  # noqa: BLE001 - the port is already gone
-                pass
+            close_quietly(port)
 
 
 def _status_fields(line: bytes) -> list[str] | None:

@@ -76,6 +76,7 @@ from surfacedisplay.devices.base import (
     SerialTransport,
     ThreadedDriver,
     checked_line,
+    close_quietly,
     require_finite,
     split_checked_line,
 )
@@ -511,7 +512,7 @@ class OceanOpticsSpectrometer(_SpectrumDriver):
             device.integration_time_micros(int(round(self.integration_time_s * 1e6)))
             wavelengths = np.asarray(device.wavelengths(), dtype=float)
         except Exception as error:  # noqa: BLE001 - the device went away during setup
-            _close_quietly(device)
+            close_quietly(device)
             raise DeviceError(f"Ocean Optics: setup failed: {error}") from None
         self._device = device
         self._wavelengths = wavelengths
@@ -524,7 +525,7 @@ class OceanOpticsSpectrometer(_SpectrumDriver):
     def _close_transport(self) -> None:
         device, self._device = self._device, None
         if device is not None:
-            _close_quietly(device)
+            close_quietly(device)
 
     def _read_frames(self, timeout_s: float) -> tuple[list[Any], int]:
         if not self._due(timeout_s):
@@ -553,13 +554,6 @@ class OceanOpticsSpectrometer(_SpectrumDriver):
         seq = self._count
         self._count += 1
         return self._make_sample(self._wavelengths, values, self.integration_time_s, seq, arrival_ns * 1e-9)
-
-
-def _close_quietly(device: Any) -> None:
-    try:
-        device.close()
-    except Exception:  # noqa: BLE001 - closing a device that is already gone
-        pass
 
 
 class SeabreezeTwin:

@@ -31,7 +31,7 @@ import threading
 import time
 from typing import Any
 
-from surfacedisplay.devices.base import StoppableThread
+from surfacedisplay.devices.base import StoppableThread, close_quietly
 from surfacedisplay.devices.key_event import KeyEvent
 from surfacedisplay.devices.pty import PtyPort
 from surfacedisplay.errors import DeviceError
@@ -138,10 +138,7 @@ class XidPad:
 
     def _close_port(self) -> None:
         if self._serial is not None:
-            try:
-                self._serial.close()
-            except OSError:
-                pass
+            close_quietly(self._serial)
         self._serial = None
         self.connected = False
 
