@@ -42,7 +42,8 @@ condition's surround illuminant and W the white point, all in CIE 1976 u′v′,
 so D = 0 at the neutral reference, D = 1 at the surround illuminant, and D is
 the position of W's orthogonal projection along the line from N to S; d⊥ is
 the signed distance of W from that line (positive to the left of N→S), reported
-so that a white point off the line is visible rather than hidden in D.
+so that a white point off the line is visible rather than hidden in D
+(:func:`surfacedisplay.spectral.chromaticity.degree_of_adaptation`, with S as its target).
 
 Choices (documented here because the original paper could not be checked
 beyond what ImpastoR reports of it; each is an option):
@@ -100,9 +101,10 @@ from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
-from analysis.chromaticity import BOOTH_SOURCE_ILLUMINANTS, illuminant_uv, parse_chromaticity
+from analysis.chromaticity import BOOTH_SOURCE_ILLUMINANTS, parse_chromaticity
 from analysis.loader import drop_missing, load_trials, numeric_column, resolve_column
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.chromaticity import COINCIDENT_UV_SQUARED, degree_of_adaptation, illuminant_uv
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
@@ -118,42 +120,6 @@ _PREFIXES = ("", "extra.", "value.", "stimulus.")
 U_CANDIDATES = tuple(p + n for n in ("chosen_u_prime", "u_prime", "chosen_up", "up") for p in _PREFIXES)
 V_CANDIDATES = tuple(p + n for n in ("chosen_v_prime", "v_prime", "chosen_vp", "vp") for p in _PREFIXES)
 UV_CANDIDATES = tuple(p + n for n in ("final_uv", "chosen_uv", "uv", "chosen_upvp") for p in _PREFIXES)
-
-
-def degree_of_adaptation(white_uv: np.ndarray, neutral_uv: np.ndarray, target_uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """D and the off-line distance of white points (see the module docstring).
-
-    Parameters
-    ----------
-    white_uv
-        (..., 2) white points.
-    neutral_uv
-        (..., 2) neutral reference N.
-    target_uv
-        (..., 2) surround illuminant S.
-
-    Returns
-    -------
-    tuple of numpy.ndarray
-        ``(D, d_perp)``, each (...).
-
-    Raises
-    ------
-    InputError
-        When S coincides with N (the line has no direction).
-    """
-    w = np.asarray(white_uv, dtype=float)
-    n = np.asarray(neutral_uv, dtype=float)
-    s = np.asarray(target_uv, dtype=float)
-    axis = s - n
-    length2 = np.sum(axis * axis, axis=-1)
-    if np.any(length2 < 1e-10):
-        raise InputError("degree of adaptation: the surround illuminant's chromaticity coincides with the "
-                         "neutral reference (choose another neutral reference)")
-    rel = w - n
-    d = np.sum(rel * axis, axis=-1) / length2
-    perp = (axis[..., 0] * rel[..., 1] - axis[..., 1] * rel[..., 0]) / np.sqrt(length2)
-    return d, perp
 
 
 @dataclass(frozen=True)
@@ -370,7 +336,7 @@ def add_degree_of_adaptation(points: "pd.DataFrame", settings: AdaptationSetting
     try:
         d, perp = degree_of_adaptation(table[["u_prime", "v_prime"]].to_numpy(), neutral, target)
     except InputError as error:
-        bad = [lvl for lvl, uv in targets.items() if np.sum((uv - neutral) ** 2) < 1e-10]
+        bad = [lvl for lvl, uv in targets.items() if np.sum((uv - neutral) ** 2) < COINCIDENT_UV_SQUARED]
         raise InputError(f"surround {', '.join(map(repr, bad))}: {error}") from None
     table["D"], table["off_line"] = d, perp
     table.attrs.update(points.attrs)

@@ -1,9 +1,9 @@
 """CIE 1976 u′v′ of named illuminants and of user-given chromaticities.
 
-Named illuminants are the spectra of :func:`surfacedisplay.spectral.datasets.illuminant`
-integrated with the CIE 1931 2° observer (:func:`surfacedisplay.spectral.illuminant_xyz`)
-and converted with colour-science (``XYZ_to_xy``, ``xy_to_Luv_uv``); nothing
-here is hand-written colorimetry.
+Named illuminants' u′v′ are the core's
+(:func:`surfacedisplay.spectral.chromaticity.illuminant_uv`: the spectra
+integrated with the CIE 1931 2° observer, converted with colour-science);
+nothing here is hand-written colorimetry.
 
 Booth source names of the protocol vocabulary
 (:data:`experiments.protocol.vocabulary.BOOTH_SOURCES`) map to spectra by
@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.chromaticity import illuminant_uv
 
 #: Booth source (or factor level) name -> illuminant spectrum name; None: no light.
 BOOTH_SOURCE_ILLUMINANTS: dict[str, str | None] = {
@@ -30,26 +31,6 @@ BOOTH_SOURCE_ILLUMINANTS: dict[str, str | None] = {
     "none": None,
     "dark": None,
 }
-
-
-def xyz_to_uv(xyz: np.ndarray) -> np.ndarray:
-    """CIE 1976 u′v′ of XYZ: (..., 3) -> (..., 2), via colour-science."""
-    import colour
-
-    return np.asarray(colour.xy_to_Luv_uv(colour.XYZ_to_xy(np.asarray(xyz, dtype=float))), dtype=float)
-
-
-def illuminant_uv(name: str) -> np.ndarray:
-    """u′v′ of an illuminant spectrum by name (``A``, ``D65``, ``E``, ...).
-
-    Raises
-    ------
-    InputError
-        For an unknown name (from the datasets module).
-    """
-    from surfacedisplay.spectral import datasets, illuminant_xyz
-
-    return xyz_to_uv(illuminant_xyz(datasets.illuminant(str(name))))
 
 
 def parse_chromaticity(text: str, what: str) -> np.ndarray:

@@ -118,7 +118,8 @@ def write_adaptation_sessions(data_dir: str | Path, truth: AdaptationTruth, seed
         each subject's true white point and D in each condition.
     """
     from analysis.adaptation import AdaptationSettings
-    from analysis.chromaticity import illuminant_uv, parse_chromaticity
+    from analysis.chromaticity import parse_chromaticity
+    from surfacedisplay.spectral.chromaticity import illuminant_uv
     from experiments.storage import SessionStore
 
     rng = np.random.default_rng(seed)

@@ -1,29 +1,13 @@
-"""Chromaticity helpers of the stimuli: CIE 1976 u′v′ of illuminants and colours (via colour-science).
+"""Relative colorimetry of the stimuli: XYZ of whites, reflectances and channel values under named illuminants.
 
 Everything here is relative colorimetry: XYZ with Y the luminance factor
-(a perfect white under the illuminant has Y = 1).
+(a perfect white under the illuminant has Y = 1). The u′v′ conversions are
+the core's (:mod:`surfacedisplay.spectral.chromaticity`).
 """
 
 from __future__ import annotations
 
 import numpy as np
-
-
-def xyz_to_uv(xyz: np.ndarray) -> np.ndarray:
-    """CIE 1976 u′v′ of XYZ: (..., 3) -> (..., 2)."""
-    import colour
-
-    return np.asarray(colour.xy_to_Luv_uv(colour.XYZ_to_xy(np.asarray(xyz, dtype=float))), dtype=float)
-
-
-def uv_to_xyz(uv: np.ndarray, luminance_factor: np.ndarray | float) -> np.ndarray:
-    """XYZ of chromaticities u′v′ at luminance factor Y: (..., 2), (...) -> (..., 3)."""
-    import colour
-
-    uv = np.asarray(uv, dtype=float)
-    xy = np.asarray(colour.Luv_uv_to_xy(uv), dtype=float)
-    y = np.broadcast_to(np.asarray(luminance_factor, dtype=float), uv.shape[:-1])
-    return np.asarray(colour.xyY_to_XYZ(np.concatenate([xy, y[..., None]], axis=-1)), dtype=float)
 
 
 def illuminant_white_xyz(illuminant: str) -> np.ndarray:
@@ -32,11 +16,6 @@ def illuminant_white_xyz(illuminant: str) -> np.ndarray:
 
     xyz = np.asarray(illuminant_xyz(datasets.illuminant(illuminant)), dtype=float)
     return xyz / xyz[1]
-
-
-def illuminant_uv(illuminant: str) -> np.ndarray:
-    """u′v′ of a named illuminant (CIE 1931 2° observer, the 5 nm grid): (2,)."""
-    return xyz_to_uv(illuminant_white_xyz(illuminant))
 
 
 def reflectance_xyz(reflectance: np.ndarray, illuminant: str) -> np.ndarray:

@@ -41,9 +41,11 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from stimuli.colorimetry import channel_xyz
 from stimuli.params import Params
 from stimuli.registry import register
 from stimuli.textures import RELIEF_KINDS
+from surfacedisplay.spectral.chromaticity import illuminant_uv, uv_to_xyz, xyz_to_uv
 
 _UV = {"type": "array", "items": {"type": "number", "minimum": 0.0, "maximum": 0.7}, "minItems": 2, "maxItems": 2}
 
@@ -205,7 +207,6 @@ def patch_array(params: Mapping[str, Any]):
     stimuli.maps.StimulusMaps
         Channel maps with the spectra attached, rendered under ``illuminant``.
     """
-    from stimuli.colorimetry import channel_xyz, uv_to_xyz, xyz_to_uv
     from stimuli.maps import render_source_for, with_stimulus
     from stimuli.recovery import recover_palette
     from stimuli.textures import relief_height
@@ -252,8 +253,6 @@ def patch_array(params: Mapping[str, Any]):
             entry["lattice"] = int(order[k])
             entry["offset"] = [float(offsets[k, 0]), float(offsets[k, 1])]
         patches.append(entry)
-    from stimuli.colorimetry import illuminant_uv
-
     white = illuminant_uv(illuminant)
     description = {
         "kind": "patch_array", "illuminant": illuminant, "luminance_factor": luminance,

@@ -34,7 +34,9 @@ from functools import lru_cache
 
 import numpy as np
 
+from stimuli.colorimetry import reflectance_xyz
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.chromaticity import xyz_to_uv
 
 #: Recovery methods accepted (colour-science names).
 METHODS = ("Otsu 2018", "Jakob 2019", "Meng 2015")
@@ -86,8 +88,6 @@ def _recover(targets: np.ndarray, method: str, illuminant: str) -> np.ndarray:
 
 def _matches(reflectances: np.ndarray, targets: np.ndarray, illuminant: str) -> np.ndarray:
     """Which recovered reflectances reproduce their targets within the tolerances: (N,) bool."""
-    from stimuli.colorimetry import reflectance_xyz, xyz_to_uv
-
     got = reflectance_xyz(reflectances, illuminant)
     uv_error = np.max(np.abs(xyz_to_uv(got) - xyz_to_uv(targets)), axis=-1)
     y_error = np.abs(got[:, 1] - targets[:, 1]) / np.maximum(targets[:, 1], 1e-12)
@@ -136,8 +136,6 @@ def recover_reflectances(xyz: np.ndarray, illuminant: str = "A", method: str = "
     InputError
         For an unknown method, or a colour no reflectance reproduces under the illuminant.
     """
-    from stimuli.colorimetry import xyz_to_uv
-
     if method not in METHODS:
         raise InputError(f"spectral recovery method {method!r} is not one of {', '.join(METHODS)}")
     targets = np.atleast_2d(np.asarray(xyz, dtype=float))

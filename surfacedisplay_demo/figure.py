@@ -15,7 +15,7 @@ import numpy as np
 
 from analysis import adaptation
 from analysis.loader import load_trials
-from experiments.observers.neutral_point import degree_of_adaptation
+from surfacedisplay.spectral.chromaticity import degree_of_adaptation
 
 
 def adaptation_figure(data_dir: Path, out: Path, *, reference_white: str, rendered_white: str,
@@ -72,7 +72,7 @@ def degree_table(white_points: Mapping[str, Mapping[str, Sequence[float]]], obse
     for key in sorted(by_condition):
         condition = dict(part.split("=", 1) for part in key.split(","))
         values = by_condition[key]
-        degrees = [float(degree_of_adaptation(uv, reference, rendered)) for _, uv in values]
+        degrees = [float(degree_of_adaptation(uv, reference, rendered)[0]) for _, uv in values]
         rows.append({"condition": key, "simulated_D": observer.degree(condition),
                      "recovered_D": float(np.mean(degrees)),
                      "per_subject": {subject: round(d, 4) for (subject, _), d in zip(values, degrees)},

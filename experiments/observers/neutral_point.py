@@ -19,9 +19,9 @@ would have no length, so N is the display's native white, D65 as well --
 which makes the line the daylight-tungsten axis of ImpastoR Fig. 18 in every
 condition and D comparable across conditions. The interpolation is linear in
 u′v′ so that D is recovered exactly by projecting a white point on that line
-(:func:`degree_of_adaptation`, the same definition as
-:func:`analysis.adaptation.degree_of_adaptation` with N as its neutral
-reference and R as its target).
+(:func:`surfacedisplay.spectral.chromaticity.degree_of_adaptation` with N as
+its neutral reference and R as its target, the definition the analysis
+uses).
 
 Each trial the white is jittered by ``white_sd_uv`` (Gaussian, u′v′).
 
@@ -56,33 +56,11 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.chromaticity import illuminant_uv, uv_to_xyz
 
 #: CAM16 viewing conditions used (adapting luminance, background, surround).
 DEFAULT_ADAPTING_LUMINANCE_CD_M2 = 40.0
 DEFAULT_BACKGROUND_Y = 20.0
-
-
-def degree_of_adaptation(white_uv: np.ndarray, reference_uv: np.ndarray, rendered_uv: np.ndarray) -> np.ndarray:
-    """D of white points: their projection on the line N -> R, 0 at N and 1 at R.
-
-    Parameters
-    ----------
-    white_uv
-        (..., 2) white points.
-    reference_uv, rendered_uv
-        (2,) the reference white N and the rendered white R.
-
-    Returns
-    -------
-    numpy.ndarray
-        (...) D.
-    """
-    n = np.asarray(reference_uv, dtype=float)
-    axis = np.asarray(rendered_uv, dtype=float) - n
-    length2 = float(axis @ axis)
-    if length2 < 1e-12:
-        raise InputError("degree of adaptation: the reference and rendered whites coincide")
-    return (np.asarray(white_uv, dtype=float) - n) @ axis / length2
 
 
 def adapted_white_uv(degree: float, reference_uv: np.ndarray, rendered_uv: np.ndarray) -> np.ndarray:
@@ -187,8 +165,6 @@ class NeutralPointObserver:
 
     def whites(self) -> tuple[np.ndarray, np.ndarray]:
         """(N, R): u′v′ of the reference and rendered whites."""
-        from stimuli.colorimetry import illuminant_uv
-
         return illuminant_uv(self.reference_white), illuminant_uv(self.rendered_white)
 
     def adapted_white(self, condition: Mapping[str, Any]) -> np.ndarray:
@@ -200,8 +176,6 @@ class NeutralPointObserver:
                    rng: np.random.Generator | None = None) -> np.ndarray:
         """√(a′² + b′²) in CAM16-UCS of each patch for an observer adapted to ``white_uv`` (N,)."""
         import colour
-
-        from stimuli.colorimetry import uv_to_xyz
 
         xyz = 100.0 * uv_to_xyz(np.asarray(patch_uv, dtype=float), luminance_factor)
         white = 100.0 * uv_to_xyz(np.asarray(white_uv, dtype=float), 1.0)

@@ -58,6 +58,7 @@ from surfacedisplay.config.spec import Bool, Field, Int, ListOf, Num, Obj, Str
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.chromaticity import illuminant_uv, uv_to_xyz
 
 MOVE_ACTIONS = ("up", "down", "left", "right")
 SELECT = "select"
@@ -125,8 +126,6 @@ class NeutralPoint(Task):
         return MOVE_ACTIONS + (SELECT,)
 
     def _white(self) -> np.ndarray:
-        from stimuli.colorimetry import illuminant_uv
-
         return illuminant_uv(str(self.parameters["illuminant"]))
 
     def _new_series(self, rng: np.random.Generator) -> list[dict[str, Any]]:
@@ -183,7 +182,6 @@ class NeutralPoint(Task):
         (numpy.ndarray, float)
             The centre and how far it moved (u′v′).
         """
-        from stimuli.colorimetry import uv_to_xyz
         from stimuli.recovery import recover_palette
 
         white = self._white()

@@ -69,6 +69,8 @@ from typing import Any
 import numpy as np
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.chromaticity import xyz_to_uv
+from surfacedisplay.spectral.colorimetry import illuminant_xyz
 
 #: The dark booth.
 OFF = "off"
@@ -155,11 +157,7 @@ class Classification:
 
 def uv_of(spectrum: np.ndarray) -> np.ndarray:
     """CIE 1976 u'v' of a spectrum (colour-science), (81,) -> (2,)."""
-    import colour
-
-    from surfacedisplay.spectral import illuminant_xyz
-
-    return np.asarray(colour.xy_to_Luv_uv(colour.XYZ_to_xy(illuminant_xyz(spectrum))), dtype=float)
+    return xyz_to_uv(illuminant_xyz(spectrum))
 
 
 def spectral_angle_rad(a: np.ndarray, b: np.ndarray) -> float:

@@ -12,13 +12,13 @@ import pytest
 from analysis.adaptation import (
     AdaptationSettings,
     analyse,
-    degree_of_adaptation,
     plot,
     white_points,
 )
-from analysis.chromaticity import illuminant_uv, parse_chromaticity
+from analysis.chromaticity import parse_chromaticity
 from analysis.loader import load_trials
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.chromaticity import degree_of_adaptation, illuminant_uv
 
 FAST = AdaptationSettings(n_resamples=400)
 
@@ -197,10 +197,8 @@ def test_the_neutral_point_tasks_columns(tmp_path):
 
 def test_fixed_axis_convention_of_the_simulated_observer(adaptation_data):
     """neutral D65, target A for every condition: D is the position on the daylight-tungsten axis."""
-    from experiments.observers.neutral_point import degree_of_adaptation as observer_degree
-
     result = analyse(load_trials(adaptation_data[0]), AdaptationSettings(neutral="D65", target="A", n_resamples=100))
     d65, a = illuminant_uv("D65"), illuminant_uv("A")
-    expected = observer_degree(result.points[["u_prime", "v_prime"]].to_numpy(), d65, a)
+    expected, _ = degree_of_adaptation(result.points[["u_prime", "v_prime"]].to_numpy(), d65, a)
     assert result.points["D"].to_numpy() == pytest.approx(expected)
     assert set(result.targets) == {"A"} and set(result.illuminants) == {"daylight (D65)", "tungsten (A)"}

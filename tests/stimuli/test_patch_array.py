@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 
 from stimuli import registry
-from stimuli.colorimetry import channel_xyz, illuminant_uv, reflectance_xyz, xyz_to_uv
+from stimuli.colorimetry import channel_xyz, reflectance_xyz
 from stimuli.maps import StimulusMaps
 from stimuli.patch_array import lattice_offsets, lattice_uv, layout_positions, move_cursor
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.chromaticity import illuminant_uv, xyz_to_uv
 
 CENTRE = [0.24, 0.51]
 

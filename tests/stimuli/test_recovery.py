@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stimuli.colorimetry import illuminant_uv, reflectance_xyz, uv_to_xyz, xyz_to_uv
+from stimuli.colorimetry import reflectance_xyz
 from stimuli.recovery import recover_palette, recover_reflectances
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.chromaticity import illuminant_uv, uv_to_xyz, xyz_to_uv
 
 
 @pytest.mark.parametrize("method", ["Otsu 2018", "Jakob 2019"])

@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from experiments.observers.neutral_point import NeutralPointObserver, degree_of_adaptation
+from experiments.observers.neutral_point import NeutralPointObserver
 from experiments.protocol import Protocol
 from experiments.tasks.base import Continue, Done, TrialContext
 from experiments.tasks.neutral_point import NeutralPoint, condition_key
-from stimuli.colorimetry import illuminant_uv
+from surfacedisplay.spectral.chromaticity import degree_of_adaptation, illuminant_uv
 
 PROTOCOL = Path(__file__).resolve().parents[3] / "protocols" / "neutral_point.yaml"
 
@@ -140,7 +140,7 @@ def test_the_default_protocol_recovers_the_simulated_d_in_every_condition(seed):
     for key, entry in estimates.items():
         condition = dict(part.split("=", 1) for part in key.split(","))
         assert all(entry["converged"]), key
-        recovered = float(degree_of_adaptation(np.asarray(entry["white_uv"]), reference, rendered))
+        recovered = float(degree_of_adaptation(np.asarray(entry["white_uv"]), reference, rendered)[0])
         assert abs(recovered - observer.degree(condition)) <= 0.05, (key, recovered)
 
 

@@ -9,12 +9,11 @@ from experiments.observers.gloss import GlossObserver
 from experiments.observers.neutral_point import (
     NeutralPointObserver,
     adapted_white_uv,
-    degree_of_adaptation,
     next_action,
 )
-from stimuli.colorimetry import illuminant_uv
 from stimuli.patch_array import lattice_uv, layout_positions, move_cursor
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.chromaticity import degree_of_adaptation, illuminant_uv
 
 
 def test_d_places_the_white_between_the_reference_and_the_rendered_white():
@@ -22,7 +21,7 @@ def test_d_places_the_white_between_the_reference_and_the_rendered_white():
     assert np.allclose(adapted_white_uv(0.0, reference, rendered), reference)
     assert np.allclose(adapted_white_uv(1.0, reference, rendered), rendered)
     for degree in (0.1, 0.5, 0.9):
-        assert degree_of_adaptation(adapted_white_uv(degree, reference, rendered), reference, rendered) == \
+        assert degree_of_adaptation(adapted_white_uv(degree, reference, rendered), reference, rendered)[0] == \
             pytest.approx(degree)
 
 
