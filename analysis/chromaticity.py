@@ -5,11 +5,12 @@ Named illuminants' u′v′ are the core's
 integrated with the CIE 1931 2° observer, converted with colour-science);
 nothing here is hand-written colorimetry.
 
-Booth source names of the protocol vocabulary
-(:data:`experiments.protocol.vocabulary.BOOTH_SOURCES`) map to spectra by
+Booth source names (the core's vocabulary,
+:data:`surfacedisplay.lighting.booth.BOOTH_SOURCE_NAMES`) map to spectra by
 :data:`BOOTH_SOURCE_ILLUMINANTS`: ``tungsten`` is CIE A (the booth's
 incandescent source), ``daylight`` is D65 (the booth's daylight simulator),
-``off`` has no chromaticity.
+``off`` has no chromaticity; factor levels may also say ``incandescent``
+(A), ``none`` or ``dark`` (no light).
 """
 
 from __future__ import annotations
@@ -17,17 +18,13 @@ from __future__ import annotations
 import numpy as np
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.lighting.booth import BOOTH_SOURCE_NAMES, DEFAULT_SPECTRA
 from surfacedisplay.spectral.chromaticity import illuminant_uv
 
 #: Booth source (or factor level) name -> illuminant spectrum name; None: no light.
 BOOTH_SOURCE_ILLUMINANTS: dict[str, str | None] = {
-    "tungsten": "A",
+    **{name: DEFAULT_SPECTRA.get(source) for name, source in BOOTH_SOURCE_NAMES.items()},
     "incandescent": "A",
-    "a": "A",
-    "daylight": "D65",
-    "d65": "D65",
-    "d50": "D50",
-    "off": None,
     "none": None,
     "dark": None,
 }

@@ -21,10 +21,10 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from surfacedisplay.errors import InputError
+from surfacedisplay.lighting.booth import SOURCE_OF_SPECTRUM
 from surfacedisplay.materials.maps import MaterialMaps
 
-#: Booth source names (of :class:`surfacedisplay.lighting.LightBooth`) by CIE illuminant name.
-BOOTH_SOURCE_OF_ILLUMINANT = {"A": "A", "D50": "D50", "D65": "D65"}
 
 
 @dataclass(frozen=True)
@@ -72,9 +72,7 @@ def render_source_for(illuminant: str) -> str:
     surfacedisplay.errors.InputError
         When the booth has no source of that illuminant.
     """
-    from surfacedisplay.errors import InputError
-
-    if illuminant not in BOOTH_SOURCE_OF_ILLUMINANT:
+    if illuminant not in SOURCE_OF_SPECTRUM:
         raise InputError(f"illuminant {illuminant!r} is not a booth source; the booth renders under "
-                         + ", ".join(BOOTH_SOURCE_OF_ILLUMINANT))
-    return BOOTH_SOURCE_OF_ILLUMINANT[illuminant]
+                         + ", ".join(SOURCE_OF_SPECTRUM))
+    return SOURCE_OF_SPECTRUM[illuminant]

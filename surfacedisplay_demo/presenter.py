@@ -24,8 +24,9 @@ presenter keeps per-frame statistics (render time, out-of-gamut and
 flare-deficit pixels) and writes an sRGB preview of the first frame of each
 (booth source, stimulus kind, texture) to ``snapshot_dir``.
 
-Booth sources are the protocol's names: ``tungsten``/``a`` -> A,
-``daylight``/``d65`` -> D65, ``d50`` -> D50, ``off``.
+Booth sources are the protocol's names, mapped to the booth's sources by the
+core's vocabulary (:data:`surfacedisplay.lighting.booth.BOOTH_SOURCE_NAMES`):
+``tungsten``/``a`` -> A, ``daylight``/``d65`` -> D65, ``d50`` -> D50, ``off``.
 """
 
 from __future__ import annotations
@@ -37,9 +38,8 @@ from typing import Any
 import numpy as np
 
 from surfacedisplay.errors import DeviceError, InputError
+from surfacedisplay.lighting.booth import BOOTH_SOURCE_NAMES
 
-#: Protocol booth-source names -> booth sources of :class:`surfacedisplay.lighting.LightBooth`.
-BOOTH_SOURCES = {"tungsten": "A", "a": "A", "daylight": "D65", "d65": "D65", "d50": "D50", "off": "off"}
 RENDERERS = ("auto", "gpu", "reference")
 
 
@@ -111,9 +111,9 @@ class SurfaceDisplayPresenter:
     def set_source(self, source: str) -> None:
         """Switch the booth to a protocol source name."""
         key = str(source).lower()
-        if key not in BOOTH_SOURCES or BOOTH_SOURCES[key] not in self.booth.sources:
+        if key not in BOOTH_SOURCE_NAMES or BOOTH_SOURCE_NAMES[key] not in self.booth.sources:
             raise InputError(f"the simulated booth has no source {source!r}; it has "
-                             + ", ".join(sorted(BOOTH_SOURCES)))
+                             + ", ".join(sorted(BOOTH_SOURCE_NAMES)))
         if key != self.source:
             self.sources.append(key)
         self.source = key
@@ -174,7 +174,7 @@ class SurfaceDisplayPresenter:
         """The scene of a stimulus under ``source_name`` (default: its render source, else the booth's)."""
         from surfacedisplay.render.scene import Scene
 
-        name = source_name or getattr(stimulus, "render_source", None) or BOOTH_SOURCES[self.source]
+        name = source_name or getattr(stimulus, "render_source", None) or BOOTH_SOURCE_NAMES[self.source]
         return Scene(self.booth, name, self.pose, self.observer_m, stimulus, self._basis(stimulus.channels),
                      name=str(getattr(stimulus, "description", {}).get("kind", "stimulus")))
 
@@ -191,7 +191,7 @@ class SurfaceDisplayPresenter:
         from surfacedisplay.display.final_pass import predicted_flare_xyz
         from surfacedisplay.render.gpu.final import flare_lights
 
-        booth_source = BOOTH_SOURCES[self.source]
+        booth_source = BOOTH_SOURCE_NAMES[self.source]
         if booth_source == "off":
             return None
         lights = flare_lights(scene if scene.source_name == booth_source else scene.with_(source_name=booth_source))

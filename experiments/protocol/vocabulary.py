@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
-#: Sources of the light booth a block (or a factor) can switch to.
-BOOTH_SOURCES = ("off", "tungsten", "daylight", "d50", "d65", "a", "cool_white", "horizon", "uv")
+from surfacedisplay.lighting.booth import BOOTH_SOURCE_NAMES
+
+#: Sources of the light booth a block (or a factor) can switch to: the core's vocabulary
+#: (:data:`surfacedisplay.lighting.booth.BOOTH_SOURCE_NAMES`), the sources the booth model renders.
+BOOTH_SOURCES = tuple(BOOTH_SOURCE_NAMES)
 
 #: Keys of a USB HID numeric keypad (usages 0x54-0x63, in usage order).
 KEYPAD_KEYS = ("/", "*", "-", "+", "enter", "1", "2", "3", "4", "5", "6", "7", "8", "9", "0", ".")

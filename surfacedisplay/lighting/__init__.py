@@ -4,6 +4,8 @@ Public API
 ----------
 ``LightBooth``, ``LightSource``, ``load_luminance_image``, ``illuminance_lx``
     Booth geometry, source spectra and absolute luminance images.
+``BOOTH_SOURCE_NAMES``
+    The one vocabulary of booth-source names (protocols, presenters, analysis) and the source each names.
 ``median_cut``, ``MedianCutLights``
     Debevec's median cut with exact energy conservation.
 ``MipPyramid``, ``fis_level``, ``hammersley``
@@ -13,6 +15,7 @@ The source classifier (``classify``) is a separate module of this package.
 """
 
 from surfacedisplay.lighting.booth import (
+    BOOTH_SOURCE_NAMES,
     DEFAULT_ILLUMINANCE_LX,
     SOURCE_NAMES,
     LightBooth,
@@ -24,6 +27,7 @@ from surfacedisplay.lighting.fis import DEFAULT_LOD_BIAS, MipPyramid, fis_level,
 from surfacedisplay.lighting.median_cut import DEFAULT_LIGHTS, MedianCutLights, median_cut
 
 __all__ = [
+    "BOOTH_SOURCE_NAMES",
     "DEFAULT_ILLUMINANCE_LX",
     "DEFAULT_LIGHTS",
     "DEFAULT_LOD_BIAS",

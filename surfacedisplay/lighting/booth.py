@@ -12,6 +12,12 @@ captured ceiling).
 Sources: A (incandescent bulbs), D50 and D65 (fluorescent simulators behind
 the diffuser) and ``off``. Each has a relative spectral power distribution and
 an absolute luminance image of the light plane (cd/m², row 0 at b = 0).
+Protocols, presenters and the analysis name them in one vocabulary,
+:data:`BOOTH_SOURCE_NAMES` (lower case): ``tungsten`` and ``a`` are A,
+``daylight`` and ``d65`` are D65, ``d50`` is D50, ``off`` is the dark booth.
+No other name is accepted: the booth model renders these sources only, so a
+protocol that names another (``cool_white``, ``horizon`` and ``uv`` were once
+listed) is refused when it is read rather than failing when its block starts.
 The synthetic default images are scaled so that the illuminance on the booth
 floor's centre is ``DEFAULT_ILLUMINANCE_LX[name]``; a captured HDR image can
 replace them (:func:`load_luminance_image`, :meth:`LightBooth.with_captured`).
@@ -29,10 +35,14 @@ from surfacedisplay.geometry.rayplane import LightPlane
 
 #: Names of the booth's sources.
 SOURCE_NAMES = ("A", "D50", "D65", "off")
+#: Booth-source names of protocols, presenters and the analysis -> the booth's source (:data:`SOURCE_NAMES`).
+BOOTH_SOURCE_NAMES = {"off": "off", "tungsten": "A", "daylight": "D65", "d50": "D50", "d65": "D65", "a": "A"}
 #: Illuminance on the floor centre the synthetic images are scaled to, lux.
 DEFAULT_ILLUMINANCE_LX = {"A": 600.0, "D50": 1000.0, "D65": 1000.0, "off": 0.0}
 #: Spectrum (a :func:`surfacedisplay.spectral.datasets.illuminant` name) of each source.
 DEFAULT_SPECTRA = {"A": "A", "D50": "D50", "D65": "D65"}
+#: CIE illuminant name -> the booth source whose spectrum it is.
+SOURCE_OF_SPECTRUM = {spectrum: name for name, spectrum in DEFAULT_SPECTRA.items()}
 #: Default light-image resolution (rows along B, columns along A).
 DEFAULT_IMAGE_SHAPE = (50, 80)
 #: Rec. 709 / sRGB luminance weights for linear RGB captures.

@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 from surfacedisplay.errors import InputError
-from surfacedisplay.lighting import DEFAULT_ILLUMINANCE_LX, LightBooth, illuminance_lx, load_luminance_image
+from surfacedisplay.lighting import (
+    BOOTH_SOURCE_NAMES,
+    DEFAULT_ILLUMINANCE_LX,
+    SOURCE_NAMES,
+    LightBooth,
+    illuminance_lx,
+    load_luminance_image,
+)
 
 
 @pytest.fixture(scope="module")
@@ -77,3 +84,10 @@ def test_load_captured_image(tmp_path, booth):
         load_luminance_image(tmp_path / "bad.npy")
     with pytest.raises(InputError, match="no such"):
         load_luminance_image(tmp_path / "missing.npy")
+
+
+def test_one_vocabulary_of_booth_source_names_names_every_source_the_booth_renders():
+    assert set(BOOTH_SOURCE_NAMES.values()) == set(SOURCE_NAMES) == set(LightBooth.default().sources)
+    assert {name: BOOTH_SOURCE_NAMES[name] for name in ("tungsten", "daylight", "off")} == \
+        {"tungsten": "A", "daylight": "D65", "off": "off"}
+    assert all(name == name.lower() for name in BOOTH_SOURCE_NAMES)
