@@ -89,6 +89,8 @@ Script
 ------
 ``python -m analysis.adaptation DATA -o FIG.png`` writes FIG.png, FIG.pdf and
 FIG.json (the numbers) and prints a report (``--json``: the numbers).
+The figure is :func:`analysis.adaptation_figure.plot`, exported here as
+``plot``.
 """
 
 from __future__ import annotations
@@ -101,6 +103,7 @@ from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
+from analysis.adaptation_figure import plot
 from analysis.chromaticity import BOOTH_SOURCE_ILLUMINANTS, parse_chromaticity
 from analysis.loader import drop_missing, load_trials, numeric_column, resolve_column
 from surfacedisplay.errors import InputError
@@ -484,13 +487,6 @@ def analyse(trials: "pd.DataFrame", settings: AdaptationSettings = AdaptationSet
     return AdaptationResult(points, conditions, anova, illuminants, parse_chromaticity(settings.neutral, "neutral reference"),
                             settings, dropped, trials.attrs.get("source", ""),
                             {name: illuminant_uv(name) for name in sorted(targets)})
-
-
-def plot(result: AdaptationResult, out: str, title: str | None = None):
-    """Fig. 18 (PNG and PDF): :func:`analysis.adaptation_figure.plot`."""
-    from analysis.adaptation_figure import plot as draw
-
-    return draw(result, out, title)
 
 
 def format_report(result: AdaptationResult) -> str:

@@ -1,13 +1,19 @@
-"""Fig. 18 of ImpastoR: white points by condition in CIE 1976 u′v′ (see :func:`plot`)."""
+"""Fig. 18 of ImpastoR: white points by condition in CIE 1976 u′v′ (see :func:`plot`).
+
+:func:`plot` draws any result with the attributes of :class:`WhitePointResult`
+(:class:`analysis.adaptation.AdaptationResult` has them), so this module does
+not import the analysis that computes it; :mod:`analysis.adaptation` exports
+:func:`plot` as its own.
+"""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Mapping, Protocol, Sequence
 
 import numpy as np
 
 if TYPE_CHECKING:  # pragma: no cover
-    from analysis.adaptation import AdaptationResult
+    import pandas as pd
 
 #: Colours of the first factor's levels (surround), markers of the other factors' combinations (rendering);
 #: every other combination is drawn hollow.
@@ -15,7 +21,51 @@ _CONDITION_COLOURS = ("#1f77b4", "#7f7f7f", "#d95f02", "#1b9e77", "#7570b3", "#e
 _CONDITION_MARKERS = ("s", "o", "D", "v", "P", "X", "h", "<", ">")
 
 
-def plot(result: "AdaptationResult", out: str, title: str | None = None):
+class WhitePointSettings(Protocol):
+    """The settings :func:`plot` reads."""
+
+    @property
+    def factors(self) -> Sequence[str]:
+        """Design factors; the first is the surround."""
+
+    @property
+    def neutral(self) -> str:
+        """The neutral reference's name (or ``u,v``)."""
+
+    @property
+    def confidence(self) -> float:
+        """Confidence level of the ellipses."""
+
+
+class WhitePointResult(Protocol):
+    """What :func:`plot` draws (the attributes of :class:`analysis.adaptation.AdaptationResult`)."""
+
+    @property
+    def points(self) -> "pd.DataFrame":
+        """Per subject and condition: ``u_prime``, ``v_prime`` and the factor columns."""
+
+    @property
+    def conditions(self) -> Sequence[Mapping[str, Any]]:
+        """Per condition: factor levels, mean u′v′, ``D``, ``n_subjects``, ``covariance_of_mean``."""
+
+    @property
+    def illuminants(self) -> Mapping[str, np.ndarray]:
+        """Label -> u′v′ of the booth sources (large triangles)."""
+
+    @property
+    def targets(self) -> Mapping[str, np.ndarray]:
+        """Name -> u′v′ of the illuminants D is measured towards."""
+
+    @property
+    def neutral(self) -> np.ndarray:
+        """(2,) the neutral reference's u′v′."""
+
+    @property
+    def settings(self) -> WhitePointSettings:
+        """The settings used."""
+
+
+def plot(result: WhitePointResult, out: str, title: str | None = None):
     """Fig. 18: white points in CIE 1976 u′v′, zoomed on the white region; PNG and PDF.
 
     Draws colour-science's spectral locus and Planckian locus, the booth

@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.fit import fit_channel_functions
 from surfacedisplay.spectral.grid import N_WAVELENGTHS, as_spectrum
 
 #: Channel counts shipped as package data.
@@ -108,8 +109,8 @@ class ChannelBasis:
     ) -> "ChannelBasis":
         """Fit sampling functions and matrix minimising CIEDE2000.
 
-        See :func:`surfacedisplay.spectral.fit.fit_channel_basis` for the
-        method and the settings it takes.
+        See :func:`surfacedisplay.spectral.fit.fit_channel_functions` for
+        the method and the settings it takes.
 
         Parameters
         ----------
@@ -122,11 +123,10 @@ class ChannelBasis:
         seed
             Seed of the initialisation; the fit is deterministic for a seed.
         **settings
-            Passed on (``shared``, ``n_knots``, ``max_nfev``, ``progress``, ...).
+            Passed on (``shared``, ``n_knots``, ``sweeps``, ``progress``, ...).
         """
-        from surfacedisplay.spectral.fit import fit_channel_basis
-
-        return fit_channel_basis(reflectances, illuminants, channels=channels, seed=seed, **settings)
+        parts = fit_channel_functions(reflectances, illuminants, channels=channels, seed=seed, **settings)
+        return cls(parts.reflectance_functions, parts.illuminant_functions, parts.matrix, parts.metadata)
 
     @classmethod
     def default(cls, channels: int = 6) -> "ChannelBasis":

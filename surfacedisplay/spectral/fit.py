@@ -1,4 +1,8 @@
-"""Fitting a :class:`~surfacedisplay.spectral.basis.ChannelBasis` by CIEDE2000.
+"""Fitting the sampling functions and matrix of a channel basis by CIEDE2000.
+
+:func:`fit_channel_functions` returns the parts (:class:`ChannelFit`);
+:meth:`surfacedisplay.spectral.basis.ChannelBasis.fit` makes the basis of
+them, so this module does not know the basis type.
 
 Model
 -----
@@ -39,12 +43,12 @@ seed.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from surfacedisplay.errors import InputError
-from surfacedisplay.spectral.basis import ChannelBasis
 from surfacedisplay.spectral.colorimetry import illuminant_xyz, spectral_xyz
 from surfacedisplay.spectral.grid import WAVELENGTHS, as_spectrum
 
@@ -250,7 +254,27 @@ class _Problem:
         return a, a.copy(), self.solve_matrix(a, a)
 
 
-def fit_channel_basis(
+@dataclass(frozen=True)
+class ChannelFit:
+    """The parts of a fitted channel basis (the arguments of :class:`surfacedisplay.spectral.ChannelBasis`).
+
+    Attributes
+    ----------
+    reflectance_functions, illuminant_functions
+        (C, 81) rows summing to one.
+    matrix
+        (3, C) from channel products to absolute XYZ.
+    metadata
+        Settings, seed, fit seconds, final mean/max ΔE00 on the training pairs.
+    """
+
+    reflectance_functions: np.ndarray
+    illuminant_functions: np.ndarray
+    matrix: np.ndarray
+    metadata: dict[str, Any]
+
+
+def fit_channel_functions(
     reflectances: np.ndarray,
     illuminants: np.ndarray,
     channels: int = 6,
@@ -266,8 +290,8 @@ def fit_channel_basis(
     max_negative_lobe: float = 0.0,
     progress: bool = True,
     record: dict[str, Any] | None = None,
-) -> ChannelBasis:
-    """Fit a channel basis by CIEDE2000 (method in the module docstring).
+) -> ChannelFit:
+    """Fit a channel basis's functions and matrix by CIEDE2000 (method in the module docstring).
 
     Parameters
     ----------
@@ -307,9 +331,9 @@ def fit_channel_basis(
 
     Returns
     -------
-    ChannelBasis
-        With metadata: settings, seed, fit seconds, final mean/max ΔE00 on
-        the training pairs.
+    ChannelFit
+        The functions, the matrix and the metadata: settings, seed, fit
+        seconds, final mean/max ΔE00 on the training pairs.
     """
     from tqdm import tqdm
 
@@ -354,7 +378,7 @@ def fit_channel_basis(
     }
     f = a_f @ problem.B.T
     g = f if shared else np.clip(a_g @ problem.B.T, 0.0, None)
-    return ChannelBasis(
+    return ChannelFit(
         reflectance_functions=f / f.sum(axis=1, keepdims=True),
         illuminant_functions=g / g.sum(axis=1, keepdims=True),
         matrix=M,

@@ -26,12 +26,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run_fit(args: argparse.Namespace) -> int:
     """Fit, save and summarise a basis."""
     from surfacedisplay.errors import InputError
-    from surfacedisplay.spectral.fit import (
-        DEFAULT_ILLUMINANT_WEIGHTS,
-        DEFAULT_TRAINING_ILLUMINANTS,
-        fit_channel_basis,
-        training_data,
-    )
+    from surfacedisplay.spectral import ChannelBasis
+    from surfacedisplay.spectral.fit import DEFAULT_ILLUMINANT_WEIGHTS, DEFAULT_TRAINING_ILLUMINANTS, training_data
 
     names = tuple(n.strip() for n in args.illuminants.split(",")) if args.illuminants else DEFAULT_TRAINING_ILLUMINANTS
     if args.weights:
@@ -44,7 +40,7 @@ def run_fit(args: argparse.Namespace) -> int:
     else:
         weights = None
     reflectances, illuminants, record = training_data(illuminant_names=names)
-    basis = fit_channel_basis(
+    basis = ChannelBasis.fit(
         reflectances, illuminants, channels=args.channels, seed=args.seed, sweeps=args.sweeps,
         n_knots=args.knots, shared=args.shared, signed_reflectance=not args.non_negative, record=record,
         illuminant_weights=weights, max_negative_lobe=args.max_negative_lobe,
