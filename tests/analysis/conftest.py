@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tests.analysis.synthetic import GlossTruth, paper_like_truth, write_adaptation_sessions, write_gloss_sessions
+
 
 @pytest.fixture(scope="session")
 def adaptation_data(tmp_path_factory):
     """Eight subjects, surround effect (D 0.85 / 0.45 / 0.35), no rendering effect; (folder, truth)."""
-    from analysis.synthetic import paper_like_truth, write_adaptation_sessions
-
     folder = tmp_path_factory.mktemp("adaptation")
     truth = write_adaptation_sessions(folder, paper_like_truth(subjects=8), seed=3)
     return folder, truth
@@ -19,8 +19,6 @@ def adaptation_data(tmp_path_factory):
 @pytest.fixture(scope="session")
 def gloss_data(tmp_path_factory):
     """Six subjects matching five references under PSE = 100 (g/100)^0.8; (folder, true PSEs)."""
-    from analysis.synthetic import GlossTruth, write_gloss_sessions
-
     folder = tmp_path_factory.mktemp("gloss")
     return folder, write_gloss_sessions(folder, GlossTruth(), seed=5)
 

@@ -19,6 +19,7 @@ from analysis.chromaticity import parse_chromaticity
 from analysis.loader import load_trials
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral.chromaticity import degree_of_adaptation, illuminant_uv
+from tests.analysis.synthetic import AdaptationTruth, paper_like_truth, write_adaptation_sessions
 
 FAST = AdaptationSettings(n_resamples=400)
 
@@ -77,8 +78,6 @@ def test_surround_effect_found_rendering_effect_not(adaptation_data):
 
 
 def test_a_rendering_effect_is_found_when_there_is_one(tmp_path):
-    from analysis.synthetic import paper_like_truth, write_adaptation_sessions
-
     write_adaptation_sessions(tmp_path, paper_like_truth(subjects=8, rendering_effect=0.12), seed=11)
     anova = {e.effect: e for e in analyse(load_trials(tmp_path), FAST).anova}
     assert anova["rendering"].p < 0.001 and anova["rendering"].p_permutation < 0.01
@@ -86,8 +85,6 @@ def test_a_rendering_effect_is_found_when_there_is_one(tmp_path):
 
 
 def test_no_effect_at_all(tmp_path):
-    from analysis.synthetic import AdaptationTruth, write_adaptation_sessions
-
     degree = {(s, r): 0.5 for s in ("tungsten", "daylight", "off") for r in ("flat", "textured")}
     write_adaptation_sessions(tmp_path, AdaptationTruth(degree=degree, subjects=8), seed=12)
     for effect in analyse(load_trials(tmp_path), FAST).anova:
@@ -172,8 +169,6 @@ def test_cli_errors_are_one_line_with_exit_2(tmp_path, capsys):
 
 def test_the_neutral_point_tasks_columns(tmp_path):
     """final_uv (choices at the final spacing) is used, the approach is not; no final choice: running estimate."""
-    from analysis.synthetic import paper_like_truth, write_adaptation_sessions
-
     truth = write_adaptation_sessions(tmp_path, paper_like_truth(subjects=4), seed=13, task_columns=True,
                                       approach_trials=4)
     trials = load_trials(tmp_path)

@@ -20,6 +20,7 @@ from analysis.gloss import (
 from analysis.loader import load_trials
 from analysis.probit import bootstrap_probit, fit_probit
 from surfacedisplay.errors import InputError
+from tests.analysis.synthetic import GlossTruth, write_gloss_sessions, write_paired_comparison_sessions
 
 FAST = GlossSettings(n_resamples=400)
 
@@ -64,8 +65,6 @@ def test_known_pses_and_curve_are_recovered(gloss_data):
 
 
 def _curve_data(tmp_path, exponent, seed):
-    from analysis.synthetic import GlossTruth, write_gloss_sessions
-
     truth = GlossTruth(references_gu=(15.0, 45.0, 80.0), perceived=lambda g: 100.0 * (g / 100.0) ** exponent,
                        subjects=4, repeats=6)
     write_gloss_sessions(tmp_path, truth, seed=seed)
@@ -146,8 +145,6 @@ def test_thurstone_intervals_cover_the_true_scale():
 
 
 def test_thurstone_figure_and_no_effect(tmp_path, figure_pixels):
-    from analysis.synthetic import write_paired_comparison_sessions
-
     truth = {"10": 0.0, "30": 0.6, "50": 1.3, "70": 1.7, "90": 2.6}
     write_paired_comparison_sessions(tmp_path / "pairs", truth, subjects=10, repeats=4, seed=4)
     result = analyse_pairs(load_trials(tmp_path / "pairs"), FAST)

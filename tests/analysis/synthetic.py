@@ -1,4 +1,4 @@
-"""Synthetic session data with known answers, written through the engine's own store.
+"""Test-data builders of the analysis tests: synthetic sessions with known answers, through the engine's store.
 
 The generators write real ``sessions.sqlite`` folders with
 :class:`experiments.storage.SessionStore` (the same rows the session runner
@@ -24,14 +24,20 @@ from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
+from scipy.special import ndtr
 
+from analysis.adaptation import AdaptationSettings
+from analysis.chromaticity import parse_chromaticity
+from experiments.storage import SessionStore
+from experiments.storage.db import utc_now
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.chromaticity import illuminant_uv
 
 
 def _store_session(store, *, study: str, subject: str, session_number: int, factors: Sequence[str], seed: int) -> int:
     return store.create_session(
         study=study, subject=subject, session_number=session_number, protocol_path=f"synthetic/{study}.yaml",
-        protocol_text=f"metadata:\n  name: {study}\n  authors: [analysis.synthetic]\n", protocol_sha256="0" * 64,
+        protocol_text=f"metadata:\n  name: {study}\n  authors: [tests.analysis.synthetic]\n", protocol_sha256="0" * 64,
         protocol_version="synthetic", software_version="synthetic", calibration_id=None, seed=seed, devices={},
         block_order=[0], factors=list(factors),
     )
@@ -39,8 +45,6 @@ def _store_session(store, *, study: str, subject: str, session_number: int, fact
 
 def _trial_row(index: int, condition: Mapping, stimulus: Mapping, extra: Mapping, *, booth_source: str | None,
                value=None, correct=None, level=None, block: str = "main") -> dict:
-    from experiments.storage.db import utc_now
-
     return {
         "trial_index": index, "block_index": 0, "block": block, "booth_source": booth_source,
         "condition": dict(condition), "procedure": None, "parameter": None, "level": level,
@@ -117,11 +121,6 @@ def write_adaptation_sessions(data_dir: str | Path, truth: AdaptationTruth, seed
         ``{"white_points": {(subject, surround, rendering): (u, v)}, "D": {...}}``:
         each subject's true white point and D in each condition.
     """
-    from analysis.adaptation import AdaptationSettings
-    from analysis.chromaticity import parse_chromaticity
-    from surfacedisplay.spectral.chromaticity import illuminant_uv
-    from experiments.storage import SessionStore
-
     rng = np.random.default_rng(seed)
     settings = AdaptationSettings(neutral=truth.neutral)
     neutral = parse_chromaticity(truth.neutral, "neutral")
@@ -172,8 +171,6 @@ def write_adaptation_sessions(data_dir: str | Path, truth: AdaptationTruth, seed
 
 def cumulative_normal_choice(rng: np.random.Generator, test: float, pse: float, sd: float) -> bool:
     """A cumulative-normal observer's "test is glossier" answer."""
-    from scipy.special import ndtr
-
     return bool(rng.random() < ndtr((test - pse) / sd))
 
 
@@ -220,8 +217,6 @@ def write_gloss_sessions(data_dir: str | Path, truth: GlossTruth, seed: int = 0,
     dict
         ``{(subject, reference_gu): true PSE}``.
     """
-    from experiments.storage import SessionStore
-
     rng = np.random.default_rng(seed)
     pses: dict = {}
     with SessionStore(data_dir) as store:
@@ -256,10 +251,6 @@ def write_paired_comparison_sessions(data_dir: str | Path, scale: Mapping[str, f
     Trials record ``extra.first``, ``extra.second`` (stimulus names) and
     ``value`` (the chosen one).
     """
-    from scipy.special import ndtr
-
-    from experiments.storage import SessionStore
-
     names = list(scale)
     if len(names) < 2:
         raise InputError("paired comparisons need at least two stimuli")
