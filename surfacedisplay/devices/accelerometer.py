@@ -64,11 +64,13 @@ from surfacedisplay.devices.base import (
     LineFramer,
     RawTrafficLog,
     Rejected,
+    SequenceNumbers,
     SerialTransport,
     ThreadedDriver,
     checked_line,
     require_finite,
     split_checked_line,
+    with_wrong_checksum,
 )
 from surfacedisplay.devices.twin import SerialTwin
 from surfacedisplay.errors import DeviceError
@@ -215,14 +217,14 @@ class Accelerometer(ThreadedDriver[Tilt]):
         self.flat_threshold_rad = float(flat_threshold_rad)
         self.sensor_to_display = rotation
         self._window: deque[tuple[float, np.ndarray]] = deque()
-        self._last_seq: int | None = None
+        self._sequence = SequenceNumbers(SEQ_MODULUS)
         self._clock_offset_ms = 0
         self._last_t_ms: int | None = None
         self._roll_rad = 0.0
 
     def _on_disconnect(self) -> None:
         self._window.clear()
-        self._last_seq = None
+        self._sequence.reset()
         self._last_t_ms = None
         self._clock_offset_ms = 0
 
@@ -264,13 +266,11 @@ class Accelerometer(ThreadedDriver[Tilt]):
         )
 
     def _track_sequence(self, seq: int) -> None:
-        if self._last_seq is not None:
-            step = (seq - self._last_seq) % SEQ_MODULUS
-            if step == 0:
-                raise Rejected(DropReason.GARBAGE, f"repeated sequence number {seq}")
-            if step > 1:
-                self.count_sequence_gap(step - 1)
-        self._last_seq = seq
+        step = self._sequence.step(seq)
+        if step == 0:
+            raise Rejected(DropReason.GARBAGE, f"repeated sequence number {seq}")
+        if step > 1:
+            self.count_sequence_gap(step - 1)
 
     def _unwrap_clock(self, t_ms: int) -> float:
         if self._last_t_ms is not None and t_ms < self._last_t_ms - CLOCK_MODULUS_MS // 2:
@@ -348,13 +348,7 @@ class AccelerometerTwin(SerialTwin):
     def send_bad_checksum(self) -> None:
         """Send one line whose checksum is wrong."""
 
-        def corrupt() -> bytes:
-            line = self._next()
-            star = line.rindex(b"*")
-            wrong = (int(line[star + 1 : star + 3], 16) ^ 0x5A) & 0xFF
-            return line[: star + 1] + f"{wrong:02X}".encode() + b"\r\n"
-
-        self.inject(corrupt)
+        self.inject(lambda: with_wrong_checksum(self._next(), 0x5A))
 
     def send_non_finite(self) -> None:
         """Send one well-formed line carrying NaN."""

@@ -213,6 +213,50 @@ def checked_line(body: str) -> bytes:
     return b"$" + payload + b"*" + f"{xor_checksum(payload):02X}".encode("ascii") + b"\r\n"
 
 
+def with_wrong_checksum(line: bytes, flip: int) -> bytes:
+    """A :func:`checked_line` whose checksum has the bits of ``flip`` inverted (a twin's fault).
+
+    Examples
+    --------
+    >>> with_wrong_checksum(checked_line("ACK"), 0x33)
+    b'$ACK*7A\\r\\n'
+    """
+    star = line.rindex(b"*")
+    wrong = (int(line[star + 1 : star + 3], 16) ^ flip) & 0xFF
+    return line[: star + 1] + f"{wrong:02X}".encode() + b"\r\n"
+
+
+class SequenceNumbers:
+    """The last sequence number of a stream, wrapping at ``modulus``.
+
+    Parameters
+    ----------
+    modulus
+        Sequence numbers run 0 .. modulus - 1.
+    """
+
+    def __init__(self, modulus: int) -> None:
+        self.modulus = int(modulus)
+        self.last: int | None = None
+
+    def reset(self) -> None:
+        """Forget the last number (after a reconnect)."""
+        self.last = None
+
+    def step(self, seq: int) -> int:
+        """Take ``seq``: the step from the last number (1 in order or first, 0 repeated, n > 1: n - 1 lost).
+
+        Examples
+        --------
+        >>> numbers = SequenceNumbers(65536)
+        >>> [numbers.step(s) for s in (65534, 65535, 2, 2)]
+        [1, 1, 3, 0]
+        """
+        step = 1 if self.last is None else (int(seq) - self.last) % self.modulus
+        self.last = int(seq)
+        return step
+
+
 def split_checked_line(frame: bytes) -> list[str]:
     """Verify a ``$<body>*<XX>`` frame and split its body on commas.
 

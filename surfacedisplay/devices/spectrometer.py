@@ -73,12 +73,14 @@ from surfacedisplay.devices.base import (
     LineFramer,
     RawTrafficLog,
     Rejected,
+    SequenceNumbers,
     SerialTransport,
     ThreadedDriver,
     checked_line,
     close_quietly,
     require_finite,
     split_checked_line,
+    with_wrong_checksum,
 )
 from surfacedisplay.devices.twin import SerialTwin
 from surfacedisplay.errors import DeviceError, InputError
@@ -210,17 +212,7 @@ class _SpectrumDriver(ThreadedDriver[BoothSpectrum]):
     def __init__(self, name: str, transport: Any, framer: Any, *, basis: Any = None, **kwargs: Any) -> None:
         super().__init__(name, transport, framer, **kwargs)
         self.basis = basis
-        self._next_t = 0.0
         self._resampler: Any = None
-
-    def _due(self, timeout_s: float) -> bool:
-        """For polled instruments: True when the next acquisition is due (else wait a little)."""
-        now = time.perf_counter()
-        if now < self._next_t:
-            self._reader.stopping.wait(min(timeout_s, self._next_t - now))
-            return False
-        self._next_t = max(self._next_t + self.nominal_period_s, now)
-        return True
 
     def _resampler_for(self, wavelengths_nm: np.ndarray) -> Any:
         """The resampler of this sampling (rebuilt when the instrument's sampling changes); None where none is used or it cannot be built."""
@@ -294,11 +286,11 @@ class SerialBoothSpectrometer(_SpectrumDriver):
             backoff=backoff,
             raw_log=raw_log,
         )
-        self._last_seq: int | None = None
+        self._sequence = SequenceNumbers(SEQ_MODULUS)
         self.acknowledged: list[str] = []
 
     def _on_connect(self) -> None:
-        self._last_seq = None
+        self._sequence.reset()
         self.write(f"START {round(self.nominal_period_s * 1000)}\n".encode("ascii"))
 
     def _decode(self, frame: bytes, arrival_ns: int) -> BoothSpectrum | None:
@@ -316,11 +308,9 @@ class SerialBoothSpectrometer(_SpectrumDriver):
             raise Rejected(DropReason.GARBAGE, "unreadable number") from None
         if count != values.size or count < 2 or not step_nm > 0:
             raise Rejected(DropReason.GARBAGE, f"{values.size} values for n={count}")
-        if self._last_seq is not None:
-            step = (seq - self._last_seq) % SEQ_MODULUS
-            if step > 1:
-                self.count_sequence_gap(step - 1)
-        self._last_seq = seq
+        step = self._sequence.step(seq)
+        if step > 1:
+            self.count_sequence_gap(step - 1)
         wavelengths = first_nm + step_nm * np.arange(count)
         return self._make_sample(wavelengths, values, integration_us * 1e-6, seq, t_ms * 1e-3)
 
@@ -410,18 +400,60 @@ class BoothSpectrometerTwin(SerialTwin):
 
     def send_bad_checksum(self) -> None:
         """Send one spectrum whose checksum is wrong."""
-
-        def corrupt() -> bytes:
-            line = self.spectrum_line(self.device_time_s)
-            star = line.rindex(b"*")
-            wrong = (int(line[star + 1 : star + 3], 16) ^ 0x33) & 0xFF
-            return line[: star + 1] + f"{wrong:02X}".encode() + b"\r\n"
-
-        self.inject(corrupt)
+        self.inject(lambda: with_wrong_checksum(self.spectrum_line(self.device_time_s), 0x33))
 
     def send_partial(self) -> None:
         """Send the first part of a spectrum line without its end."""
         self.inject(lambda: self.spectrum_line(self.device_time_s)[:120])
+
+
+# -- polled instruments -------------------------------------------------------------------------------
+
+
+class _PolledSpectrumDriver(_SpectrumDriver):
+    """A booth spectrometer the reader thread polls (a device object, no byte stream).
+
+    Subclasses open :attr:`_device` in ``_open_transport`` (and set
+    ``_next_t`` there), poll it when :meth:`_due`, and number their samples
+    with :meth:`_polled_sample`.
+    """
+
+    def __init__(self, *, period_s: float, basis: Any, stale_after_periods: float, backoff: Backoff | None,
+                 raw_log: RawTrafficLog | str | Path | None) -> None:
+        super().__init__(
+            "spectrometer",
+            None,
+            None,
+            basis=basis,
+            nominal_period_s=period_s,
+            stale_after_periods=stale_after_periods,
+            backoff=backoff,
+            raw_log=raw_log,
+        )
+        self._device: Any = None
+        self._next_t = 0.0
+        self._count = 0
+
+    def _due(self, timeout_s: float) -> bool:
+        """True when the next acquisition is due (else wait a little)."""
+        now = time.perf_counter()
+        if now < self._next_t:
+            self._reader.stopping.wait(min(timeout_s, self._next_t - now))
+            return False
+        self._next_t = max(self._next_t + self.nominal_period_s, now)
+        return True
+
+    def _close_transport(self) -> None:
+        device, self._device = self._device, None
+        if device is not None:
+            close_quietly(device)
+
+    def _polled_sample(self, wavelengths_nm: np.ndarray, values: np.ndarray, integration_time_s: float,
+                       arrival_ns: int) -> BoothSpectrum:
+        """The next sample: numbered in polling order, its device time the arrival time."""
+        seq = self._count
+        self._count += 1
+        return self._make_sample(wavelengths_nm, values, integration_time_s, seq, arrival_ns * 1e-9)
 
 
 # -- Ocean Optics through python-seabreeze --------------------------------------------------------
@@ -442,7 +474,7 @@ def _open_seabreeze(serial_number: str | None) -> Any:
         raise DeviceError(f"Ocean Optics spectrometer {serial_number or '(first)'}: {error}") from None
 
 
-class OceanOpticsSpectrometer(_SpectrumDriver):
+class OceanOpticsSpectrometer(_PolledSpectrumDriver):
     """Ocean Optics spectrometer through python-seabreeze, polled in the reader thread.
 
     Parameters
@@ -480,16 +512,8 @@ class OceanOpticsSpectrometer(_SpectrumDriver):
         backoff: Backoff | None = None,
         raw_log: RawTrafficLog | str | Path | None = None,
     ) -> None:
-        super().__init__(
-            "spectrometer",
-            None,
-            None,
-            basis=basis,
-            nominal_period_s=period_s,
-            stale_after_periods=stale_after_periods,
-            backoff=backoff,
-            raw_log=raw_log,
-        )
+        super().__init__(period_s=period_s, basis=basis, stale_after_periods=stale_after_periods, backoff=backoff,
+                         raw_log=raw_log)
         if not 0 < integration_time_s <= period_s:
             raise DeviceError(
                 f"Ocean Optics: integration time {integration_time_s} s must be positive and fit in the period {period_s} s"
@@ -498,10 +522,8 @@ class OceanOpticsSpectrometer(_SpectrumDriver):
         self.integration_time_s = float(integration_time_s)
         self.calibration = calibration
         self._open_device = open_device if open_device is not None else _open_seabreeze
-        self._device: Any = None
         self._wavelengths: np.ndarray | None = None
         self._factors: np.ndarray | None = None
-        self._count = 0
 
     def _description(self) -> str:
         return f"Ocean Optics {self.serial_number or '(first)'}"
@@ -521,11 +543,6 @@ class OceanOpticsSpectrometer(_SpectrumDriver):
             cal_wl, cal_factor = (np.asarray(a, dtype=float) for a in self.calibration)
             self._factors = np.interp(wavelengths, cal_wl, cal_factor)
         self._next_t = time.perf_counter()
-
-    def _close_transport(self) -> None:
-        device, self._device = self._device, None
-        if device is not None:
-            close_quietly(device)
 
     def _read_frames(self, timeout_s: float) -> tuple[list[Any], int]:
         if not self._due(timeout_s):
@@ -551,9 +568,7 @@ class OceanOpticsSpectrometer(_SpectrumDriver):
         values = frame / self.integration_time_s
         if self._factors is not None:
             values = values * self._factors
-        seq = self._count
-        self._count += 1
-        return self._make_sample(self._wavelengths, values, self.integration_time_s, seq, arrival_ns * 1e-9)
+        return self._polled_sample(self._wavelengths, values, self.integration_time_s, arrival_ns)
 
 
 class SeabreezeTwin:
@@ -653,7 +668,7 @@ class SeabreezeTwin:
 # -- the PR-655 as a booth spectrometer ----------------------------------------------------------------
 
 
-class PR655Spectrometer(_SpectrumDriver):
+class PR655Spectrometer(_PolledSpectrumDriver):
     """The PR-655 (or PR-670) polled as a booth spectrometer.
 
     A thin adapter: it opens :class:`surfacedisplay.devices.pr655.PR655` on
@@ -688,20 +703,10 @@ class PR655Spectrometer(_SpectrumDriver):
         backoff: Backoff | None = None,
         raw_log: RawTrafficLog | str | Path | None = None,
     ) -> None:
-        super().__init__(
-            "spectrometer",
-            None,
-            None,
-            basis=basis,
-            nominal_period_s=period_s,
-            stale_after_periods=stale_after_periods,
-            backoff=backoff,
-            raw_log=raw_log,
-        )
+        super().__init__(period_s=period_s, basis=basis, stale_after_periods=stale_after_periods, backoff=backoff,
+                         raw_log=raw_log)
         self.port = port
         self.pr655_options = dict(pr655_options or {})
-        self._instrument: Any = None
-        self._count = 0
 
     def _description(self) -> str:
         return f"PR-655 {self.port}"
@@ -709,18 +714,13 @@ class PR655Spectrometer(_SpectrumDriver):
     def _open_transport(self) -> None:
         from surfacedisplay.devices.pr655 import PR655
 
-        self._instrument = PR655(self.port, **self.pr655_options).open()
+        self._device = PR655(self.port, **self.pr655_options).open()
         self._next_t = time.perf_counter()
-
-    def _close_transport(self) -> None:
-        instrument, self._instrument = self._instrument, None
-        if instrument is not None:
-            instrument.close()
 
     def _read_frames(self, timeout_s: float) -> tuple[list[Any], int]:
         from surfacedisplay.devices.pr655 import PR655Error, WeakLightError
 
-        instrument = self._instrument
+        instrument = self._device
         if instrument is None:
             raise DeviceError(f"PR-655 {self.port}: not open")
         if not self._due(timeout_s):
@@ -742,6 +742,4 @@ class PR655Spectrometer(_SpectrumDriver):
 
     def _decode(self, frame: Any, arrival_ns: int) -> BoothSpectrum:
         wavelengths, radiance = frame
-        seq = self._count
-        self._count += 1
-        return self._make_sample(wavelengths, radiance, 0.0, seq, arrival_ns * 1e-9)
+        return self._polled_sample(wavelengths, radiance, 0.0, arrival_ns)
