@@ -51,6 +51,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
+from analysis.loader import read_json_report
 from surfacedisplay.errors import InputError
 
 REQUIRED = ("scene", "mean", "p95", "ms_per_frame")
@@ -345,14 +346,7 @@ def run(args: argparse.Namespace) -> int:
 
     output_paths(args.output)  # a bad -o fails before the work, not after
     path = Path(args.data)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{path}: cannot read ({error})") from None
-    except json.JSONDecodeError as error:
-        raise InputError(f"{path}:{error.lineno}:{error.colno}: not JSON ({error.msg})") from None
+    data = read_json_report(path)
     panels = analyse(parse_records(data, str(path)), args.metric, args.time, args.combine)
     figure = plot(panels, args.output, args.metric, args.time)
     png, pdf = figure.png, figure.pdf

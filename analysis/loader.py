@@ -1,4 +1,4 @@
-"""One pandas loader for session data, and explicit column look-up.
+"""One pandas loader for session data, explicit column look-up, and the reader of JSON reports.
 
 Where the data come from
 ------------------------
@@ -25,6 +25,10 @@ Whatever the source, the table that comes back has
 * ``value`` itself kept as the recorded answer (a number where it parses as
   one, else the text).
 
+The bench and validation commands' ``--json`` reports are read by
+:func:`read_json_report` (one error line naming the file, and the line and
+column of a syntax error).
+
 Columns are never guessed silently: an analysis states the names it accepts
 for each quantity (:func:`resolve_column`), and a missing one raises an
 :class:`~surfacedisplay.errors.InputError` whose one line names the column
@@ -45,6 +49,25 @@ if TYPE_CHECKING:  # pragma: no cover
 
 #: Trial columns holding JSON text in the Psych-DS export.
 JSON_COLUMNS = ("stimulus", "extra", "value")
+
+
+def read_json_report(path: str | Path) -> Any:
+    """The parsed contents of a JSON report file.
+
+    Raises
+    ------
+    InputError
+        When the file is missing or unreadable (naming it), or not JSON (naming its line and column).
+    """
+    path = Path(path)
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(f"{path}: cannot read ({error})") from None
+    except json.JSONDecodeError as error:
+        raise InputError(f"{path}:{error.lineno}:{error.colno}: not JSON ({error.msg})") from None
 
 
 def _decode(cell: Any) -> Any:

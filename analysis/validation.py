@@ -41,6 +41,7 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
+from analysis.loader import read_json_report
 from surfacedisplay.errors import InputError
 
 #: ImpastoR Table 1, six-channel simulation columns (mean, std, p90, max).
@@ -71,14 +72,7 @@ def read_report(path: str | Path) -> tuple[str, dict[str, Any]]:
         When the file is missing, not JSON, or none of the three kinds.
     """
     path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{path}: cannot read ({error})") from None
-    except json.JSONDecodeError as error:
-        raise InputError(f"{path}:{error.lineno}:{error.colno}: not JSON ({error.msg})") from None
+    data = read_json_report(path)
     if isinstance(data, dict) and data.get("kind") == "gloss_reproduction":
         if not isinstance(data.get("samples"), list) or not data["samples"] or "angles_deg" not in data:
             raise InputError(f"{path}: gloss reproduction report without samples or angles_deg")

@@ -295,29 +295,3 @@ def format_screen_table(report: dict[str, Any]) -> str:
     lines.append(f"calibration: {report['calibration'].get('source')}, elapsed {report['elapsed_s']} s")
     return "\n".join(lines)
 
-
-def run_screen_command(args: Any, basis) -> int:
-    """``surfacedisplay validate color --screen``: run and print (``--json`` for JSON).
-
-    Parameters
-    ----------
-    args
-        The parsed ``validate color`` arguments (``calibration``, ``white_cd_m2``, ``json``).
-    basis
-        The channel basis chosen by ``--channels`` / ``--basis``.
-    """
-    import json
-    import sys
-
-    model = None
-    if getattr(args, "calibration", None):
-        from surfacedisplay.display.calibration_io import read_calibration
-
-        model = read_calibration(args.calibration).model
-    report = validate_screen(model=model, basis=basis, white_cd_m2=float(args.white_cd_m2))
-    if args.json:
-        json.dump(report, sys.stdout, indent=2)
-        sys.stdout.write("\n")
-    else:
-        print(format_screen_table(report))
-    return 0

@@ -55,6 +55,23 @@ def _smooth_window(u: np.ndarray, edge: float) -> np.ndarray:
     return t * t * (3.0 - 2.0 * t)
 
 
+def _texel_centres_ab(shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Unit coordinates of an image's texel centres: a (cols,) along A, b (rows,) along B (row 0 at b = 0)."""
+    rows, cols = shape
+    return (np.arange(cols) + 0.5) / cols, (np.arange(rows) + 0.5) / rows
+
+
+def _texel_points_m(plane: LightPlane, shape: tuple[int, ...]) -> np.ndarray:
+    """(rows, cols, 3) world positions of the texel centres of an image on ``plane``, metres."""
+    a, b = _texel_centres_ab(shape)
+    return plane.point_at(*np.meshgrid(a, b))
+
+
+def _panel_frame(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(rows, cols) the smooth fall-off at the panel's frame."""
+    return _smooth_window(a, 0.02)[None, :] * _smooth_window(b, 0.02)[:, None]
+
+
 def fluorescent_image(shape: tuple[int, int], tube_b: tuple[float, ...], length_b_m: float, blur_m: float = 0.03) -> np.ndarray:
     """Relative luminance of fluorescent tubes behind a diffuser.
 
@@ -78,15 +95,12 @@ def fluorescent_image(shape: tuple[int, int], tube_b: tuple[float, ...], length_
     numpy.ndarray
         (rows, cols) relative luminance with peak about 1.
     """
-    rows, cols = shape
-    b = (np.arange(rows) + 0.5) / rows
-    a = (np.arange(cols) + 0.5) / cols
+    a, b = _texel_centres_ab(shape)
     sigma = blur_m / length_b_m
     bands = sum(np.exp(-0.5 * ((b - tb) / sigma) ** 2) for tb in tube_b)
     across = 0.15 + bands
     along = 0.6 + 0.4 * _smooth_window(a, 0.12)
-    frame = _smooth_window(a, 0.02)[None, :] * _smooth_window(b, 0.02)[:, None]
-    return across[:, None] * along[None, :] * frame
+    return across[:, None] * along[None, :] * _panel_frame(a, b)
 
 
 def bulb_image(shape: tuple[int, int], bulbs_ab: tuple[tuple[float, float], ...], size_m: tuple[float, float], radius_m: float = 0.025) -> np.ndarray:
@@ -108,16 +122,13 @@ def bulb_image(shape: tuple[int, int], bulbs_ab: tuple[tuple[float, float], ...]
     numpy.ndarray
         (rows, cols) relative luminance with peak about 1.
     """
-    rows, cols = shape
-    b = (np.arange(rows) + 0.5) / rows
-    a = (np.arange(cols) + 0.5) / cols
+    a, b = _texel_centres_ab(shape)
     x = a[None, :] * size_m[0]
     y = b[:, None] * size_m[1]
     spots = sum(
         np.exp(-0.5 * ((x - ba * size_m[0]) ** 2 + (y - bb * size_m[1]) ** 2) / radius_m**2) for ba, bb in bulbs_ab
     )
-    frame = _smooth_window(a, 0.02)[None, :] * _smooth_window(b, 0.02)[:, None]
-    return (0.02 + spots) * frame
+    return (0.02 + spots) * _panel_frame(a, b)
 
 
 def illuminance_lx(luminance_cd_m2: np.ndarray, plane: LightPlane, point_m: np.ndarray, normal: np.ndarray) -> float:
@@ -140,10 +151,7 @@ def illuminance_lx(luminance_cd_m2: np.ndarray, plane: LightPlane, point_m: np.n
         Illuminance, lux.
     """
     image = np.asarray(luminance_cd_m2, dtype=float)
-    h, w = image.shape
-    a = (np.arange(w) + 0.5) / w
-    b = (np.arange(h) + 0.5) / h
-    points = plane.point_at(*np.meshgrid(a, b))
+    points = _texel_points_m(plane, image.shape)
     to_light = points - np.asarray(point_m, dtype=float)
     d2 = np.sum(to_light**2, axis=-1)
     unit = to_light / np.sqrt(d2)[..., None]
@@ -197,10 +205,7 @@ class LightSource:
 
     def texel_positions_m(self) -> np.ndarray:
         """(H, W, 3) world positions of the texel centres, metres."""
-        h, w = self.luminance_cd_m2.shape
-        a = (np.arange(w) + 0.5) / w
-        b = (np.arange(h) + 0.5) / h
-        return self.plane.point_at(*np.meshgrid(a, b))
+        return _texel_points_m(self.plane, self.luminance_cd_m2.shape)
 
     def resampled(self, shape: tuple[int, int]) -> "LightSource":
         """The same source on a coarser grid by exact block averaging.

@@ -42,13 +42,18 @@ def run_color(args: argparse.Namespace) -> int:
             raise InputError(f"--channels: must be a positive integer, got {args.channels}")
         basis = ChannelBasis.default(args.channels)
     if args.screen:
-        from surfacedisplay.lab.screen_validation import run_screen_command
+        from surfacedisplay.display.calibration_io import read_calibration
+        from surfacedisplay.lab.screen_validation import format_screen_table, validate_screen
 
-        return run_screen_command(args, basis)
-    report = validate_color(basis)
+        model = read_calibration(args.calibration).model if args.calibration else None
+        report = validate_screen(model=model, basis=basis, white_cd_m2=float(args.white_cd_m2))
+        table = format_screen_table
+    else:
+        report = validate_color(basis)
+        table = format_table
     if args.json:
         json.dump(report, sys.stdout, indent=2)
         sys.stdout.write("\n")
     else:
-        print(format_table(report))
+        print(table(report))
     return 0
