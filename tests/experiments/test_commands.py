@@ -110,10 +110,7 @@ def test_bad_subject_ids(tmp_path, capsys, subject):
     assert "--subject" in capsys.readouterr().err
 
 
-def test_run_with_hardware_xid_twin_succeeds(tmp_path, capsys):
-    import threading
-    import time
-
+def test_run_with_hardware_xid_twin_succeeds(tmp_path, capsys, simulated_subject):
     from surfacedisplay.devices.xid import SimulatedXidPad
 
     protocol = tmp_path / "rating.yaml"
@@ -128,25 +125,11 @@ def test_run_with_hardware_xid_twin_succeeds(tmp_path, capsys):
     hardware = tmp_path / "hw.yaml"
     hardware.write_text(f"presenter: {{kind: simulated}}\nresponse: {{device: xid, port: {twin.path}}}\n"
                         "calibration_id: cal-7\n")
-    stop = threading.Event()
-
-    def subject():
-        seen = 0
-        while not stop.is_set():
-            if twin.commands.count(b"e5") > seen:
-                seen = twin.commands.count(b"e5")
-                time.sleep(0.01)
-                twin.press(2)
-            time.sleep(0.002)
-
-    thread = threading.Thread(target=subject, daemon=True)
-    thread.start()
+    simulated_subject(lambda: twin.commands.count(b"e5"), lambda _: twin.press(2), delay_s=0.01)
     try:
         code = main(["run", str(protocol), "--subject", "S9", "--data", str(tmp_path / "d"), "--hardware",
                      str(hardware), "--json"])
     finally:
-        stop.set()
-        thread.join(timeout=5)
         twin.close()
     captured = capsys.readouterr()
     assert code == 0, captured.err

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import threading
-import time
 from collections import Counter
 
 import pytest
@@ -182,25 +180,13 @@ def test_simulated_silence_without_timeout_is_a_device_error(project, tmp_path):
         run(protocol, tmp_path / "d", wrap=lambda policy: (lambda q: None if q.kind == "trial" else policy(q)))
 
 
-def test_session_with_a_real_xid_driver_over_its_twin(project, tmp_path):
+def test_session_with_a_real_xid_driver_over_its_twin(project, tmp_path, simulated_subject):
     from surfacedisplay.devices.xid import SimulatedXidPad, XidPad
 
     protocol = Protocol.load(project["constant"])
     twin = SimulatedXidPad()
     driver = XidPad(twin.path)
-    stop = threading.Event()
-
-    def subject():
-        while not stop.is_set():
-            seen = twin.commands.count(b"e5")
-            deadline = time.perf_counter() + 2.0
-            while twin.commands.count(b"e5") == seen and not stop.is_set() and time.perf_counter() < deadline:
-                time.sleep(0.002)
-            time.sleep(0.02)
-            twin.press(2)
-
-    presser = threading.Thread(target=subject, daemon=True)
-    presser.start()
+    simulated_subject(lambda: twin.commands.count(b"e5"), lambda _: twin.press(2), delay_s=0.02)
     try:
         with SessionStore(tmp_path / "d") as store:
             result = run_session(protocol, subject="S1", store=store, presenter=SimulatedPresenter(),
@@ -209,8 +195,6 @@ def test_session_with_a_real_xid_driver_over_its_twin(project, tmp_path):
             log = store._db.execute("SELECT device, message FROM device_log").fetchall()
             devices = store.session(result.session_id).devices
     finally:
-        stop.set()
-        presser.join(timeout=5)
         driver.close()
         twin.close()
     assert result.status == "finished" and len(rows) == 9
@@ -222,26 +206,14 @@ def test_session_with_a_real_xid_driver_over_its_twin(project, tmp_path):
     assert json.dumps(devices)
 
 
-def test_keypad_cursor_adjustment_through_the_hid_driver(project, tmp_path):
+def test_keypad_cursor_adjustment_through_the_hid_driver(project, tmp_path, simulated_subject):
     from surfacedisplay.devices.hid_keypad import HidKeypad, SimulatedHidKeypad
 
     protocol = Protocol.load(project["adjust"])
     twin = SimulatedHidKeypad()
     presenter = SimulatedPresenter()
-    stop = threading.Event()
     script = ["8", "8", "2", "8", "enter"]  # up, up, down, up, select
-
-    def subject():
-        seen = 0
-        while not stop.is_set():
-            if presenter.shown > seen:
-                seen = presenter.shown
-                time.sleep(0.005)
-                twin.tap(script[(seen - 1) % len(script)])
-            time.sleep(0.001)
-
-    thread = threading.Thread(target=subject, daemon=True)
-    thread.start()
+    simulated_subject(lambda: presenter.shown, lambda shown: twin.tap(script[(shown - 1) % len(script)]), delay_s=0.005)
     keypad = KeyDeviceSource(HidKeypad(twin))
     try:
         with SessionStore(tmp_path / "d") as store:
@@ -249,8 +221,6 @@ def test_keypad_cursor_adjustment_through_the_hid_driver(project, tmp_path):
                                  seed=3, export=False)
             rows = list(store.trials(result.session_id))
     finally:
-        stop.set()
-        thread.join(timeout=5)
         keypad.close()
     assert result.status == "finished" and len(rows) == 2
     for row in rows:

@@ -13,15 +13,10 @@ from surfacedisplay.devices.accelerometer import (
     format_acc_line,
     up_from_tilt,
 )
-from surfacedisplay.devices.base import Backoff, DropReason, split_checked_line, poll_until
+from surfacedisplay.devices.base import Backoff, DropReason, split_checked_line
 from surfacedisplay.errors import DeviceError
 from surfacedisplay.geometry import DisplayPose
-
-TIMEOUT_S = 10.0
-
-
-def wait_until(predicate, timeout_s: float = TIMEOUT_S) -> None:
-    assert poll_until(predicate, timeout_s), "condition not reached in time"
+from tests.surfacedisplay.devices.waiting import TIMEOUT_S, wait_until
 
 
 @pytest.fixture

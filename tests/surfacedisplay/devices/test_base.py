@@ -11,7 +11,6 @@ from __future__ import annotations
 import pytest
 
 from surfacedisplay.devices.base import (
-    poll_until,
     Backoff,
     DropReason,
     LineFramer,
@@ -27,12 +26,7 @@ from surfacedisplay.devices.base import (
 )
 from surfacedisplay.devices.pty import PtyPort
 from surfacedisplay.errors import DeviceError
-
-TIMEOUT_S = 10.0
-
-
-def wait_until(predicate, timeout_s: float = TIMEOUT_S) -> None:
-    assert poll_until(predicate, timeout_s), "condition not reached in time"
+from tests.surfacedisplay.devices.waiting import TIMEOUT_S, wait_until
 
 
 class ValueDriver(ThreadedDriver[float]):

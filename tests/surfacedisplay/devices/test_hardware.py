@@ -4,19 +4,17 @@ from __future__ import annotations
 
 import math
 import textwrap
-import time
 
 import numpy as np
 import pytest
 
 from surfacedisplay.devices.accelerometer import Accelerometer
-from surfacedisplay.devices.base import read_raw_log
+from surfacedisplay.devices.base import poll_until, read_raw_log
 from surfacedisplay.devices.head_tracker import DEFAULT_PORT, HeadTracker
 from surfacedisplay.lab.hardware import HardwareConfig, load_hardware, open_devices
 from surfacedisplay.devices.spectrometer import OceanOpticsSpectrometer, PR655Spectrometer, SerialBoothSpectrometer
 from surfacedisplay.errors import InputError
-
-TIMEOUT_S = 15.0
+from tests.surfacedisplay.devices.waiting import TIMEOUT_S
 
 FULL = """\
 spectrometer:
@@ -132,10 +130,8 @@ def test_no_file_without_simulate_is_refused():
 
 
 def wait_fresh(devices) -> None:
-    deadline = time.monotonic() + TIMEOUT_S
-    while any(driver.latest() is None for driver in devices.drivers.values()):
-        assert time.monotonic() < deadline, devices.status()
-        time.sleep(0.01)
+    assert poll_until(lambda: all(driver.latest() is not None for driver in devices.drivers.values()), TIMEOUT_S), \
+        devices.status()
 
 
 def test_simulate_without_file_runs_all_three_twins(tmp_path):

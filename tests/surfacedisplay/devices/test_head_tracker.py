@@ -9,7 +9,7 @@ import struct
 import numpy as np
 import pytest
 
-from surfacedisplay.devices.base import Backoff, poll_until
+from surfacedisplay.devices.base import Backoff
 from surfacedisplay.devices.head_tracker import (
     DATAGRAM_BYTES,
     DEFAULT_PORT,
@@ -20,12 +20,7 @@ from surfacedisplay.devices.head_tracker import (
     pack_pose,
 )
 from surfacedisplay.errors import InputError
-
-TIMEOUT_S = 10.0
-
-
-def wait_until(predicate, timeout_s: float = TIMEOUT_S) -> None:
-    assert poll_until(predicate, timeout_s), "condition not reached in time"
+from tests.surfacedisplay.devices.waiting import TIMEOUT_S, wait_until
 
 
 @pytest.fixture

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from surfacedisplay.devices.base import Backoff, poll_until
+from surfacedisplay.devices.base import Backoff
 from surfacedisplay.lab.pr655_twin import PR655Twin
 from surfacedisplay.devices.spectrometer import (
     OFF,
@@ -24,13 +24,9 @@ from surfacedisplay.lab.booth_light import SimulatedBoothLight
 from surfacedisplay.lab.simulated_panel import SimulatedPanel
 from surfacedisplay.errors import DeviceError, InputError
 from surfacedisplay.spectral import WAVELENGTHS, ChannelBasis, datasets
+from tests.surfacedisplay.devices.waiting import TIMEOUT_S, wait_until
 
-TIMEOUT_S = 15.0
 FAST = Backoff(initial_s=0.01, max_s=0.05)
-
-
-def wait_until(predicate, timeout_s: float = TIMEOUT_S) -> None:
-    assert poll_until(predicate, timeout_s), "condition not reached in time"
 
 
 def box_basis(channels: int = 6) -> ChannelBasis:

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
 
-from surfacedisplay.devices.base import Backoff
+from surfacedisplay.devices.base import Backoff, poll_until
 from surfacedisplay.devices.spectrometer import BoothSpectrometerTwin, SerialBoothSpectrometer
 from surfacedisplay.lab.booth_light import SimulatedBoothLight
 from surfacedisplay.errors import InputError
@@ -152,10 +151,8 @@ def test_monitor_switches_on_the_first_sample_after_a_real_switch(references):
     with twin, driver:
 
         def wait_for(source: str) -> None:
-            deadline = time.monotonic() + TIMEOUT_S
-            while monitor.state() is None or monitor.state().source != source:
-                assert time.monotonic() < deadline, f"booth never became {source}"
-                time.sleep(0.005)
+            assert poll_until(lambda: monitor.state() is not None and monitor.state().source == source, TIMEOUT_S), \
+                f"booth never became {source}"
 
         wait_for("D65")
         for source in ("A", OFF, "D50", "D65"):
