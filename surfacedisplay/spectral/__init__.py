@@ -16,6 +16,9 @@ Public API
     Offline spectral data from the colour-science wheel.
 ``metamer_pair``
     Two reflectances that match under A and differ under D65 (Fig. 4).
+
+CIE 1976 u′v′ (of XYZ and of named illuminants) and the degree of
+adaptation between two whites are the module ``chromaticity`` of this package.
 """
 
 from surfacedisplay.spectral import datasets
