@@ -49,6 +49,22 @@ DEFAULT_IMAGE_SHAPE = (50, 80)
 RGB_LUMINANCE_WEIGHTS = (0.2126, 0.7152, 0.0722)
 
 
+def as_light_image(values: np.ndarray, what: str = "light image") -> np.ndarray:
+    """A light image checked: a new non-empty (H, W) float array, finite and non-negative.
+
+    Raises
+    ------
+    InputError
+        Naming ``what``, for another shape or a negative or non-finite value.
+    """
+    image = np.array(values, dtype=float)
+    if image.ndim != 2 or image.size == 0:
+        raise InputError(f"{what} must be a non-empty (H, W) array, got shape {image.shape}")
+    if not np.all(np.isfinite(image)) or np.any(image < 0):
+        raise InputError(f"{what} must be finite and non-negative")
+    return image
+
+
 def _smooth_window(u: np.ndarray, edge: float) -> np.ndarray:
     """1 inside, falling smoothly (smoothstep) to 0 within ``edge`` of 0 and 1."""
     t = np.clip(np.minimum(u, 1.0 - u) / edge, 0.0, 1.0)
@@ -183,11 +199,9 @@ class LightSource:
 
     def __post_init__(self) -> None:
         spectrum = np.array(self.spectrum, dtype=float).reshape(-1)
-        image = np.array(self.luminance_cd_m2, dtype=float)
         if spectrum.shape != (81,) or not np.all(np.isfinite(spectrum)) or np.any(spectrum < 0):
             raise InputError(f"source {self.name!r}: spectrum must be 81 finite non-negative values")
-        if image.ndim != 2 or image.size == 0 or not np.all(np.isfinite(image)) or np.any(image < 0):
-            raise InputError(f"source {self.name!r}: luminance image must be a finite non-negative (H, W) array")
+        image = as_light_image(self.luminance_cd_m2, f"source {self.name!r}: luminance image")
         spectrum.setflags(write=False)
         image.setflags(write=False)
         object.__setattr__(self, "spectrum", spectrum)

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from surfacedisplay.errors import InputError
+from surfacedisplay.lighting.booth import as_light_image
 
 #: Colbert & Křivánek's level bias.
 DEFAULT_LOD_BIAS = 1.0
@@ -75,10 +75,7 @@ class MipPyramid:
         -------
         MipPyramid
         """
-        image = np.asarray(luminance_cd_m2, dtype=float)
-        if image.ndim != 2 or image.size == 0:
-            raise InputError(f"light image must be (H, W), got {image.shape}")
-        levels = [image.copy()]
+        levels = [as_light_image(luminance_cd_m2)]
         while levels[-1].shape != (1, 1):
             current = levels[-1]
             h, w = current.shape

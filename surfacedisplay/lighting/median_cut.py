@@ -22,6 +22,7 @@ import numpy as np
 
 from surfacedisplay.errors import InputError
 from surfacedisplay.geometry.rayplane import LightPlane
+from surfacedisplay.lighting.booth import as_light_image
 
 #: The paper's number of median-cut lights.
 DEFAULT_LIGHTS = 32
@@ -110,11 +111,7 @@ def median_cut(luminance_cd_m2: np.ndarray, n: int = DEFAULT_LIGHTS, plane: Ligh
     -------
     MedianCutLights
     """
-    image = np.asarray(luminance_cd_m2, dtype=float)
-    if image.ndim != 2 or image.size == 0:
-        raise InputError(f"light image must be a non-empty (H, W) array, got shape {image.shape}")
-    if not np.all(np.isfinite(image)) or np.any(image < 0):
-        raise InputError("light image must be finite and non-negative")
+    image = as_light_image(luminance_cd_m2)
     n = int(n)
     if not 1 <= n <= image.size:
         raise InputError(f"median cut needs 1 <= n <= {image.size} lights, got {n}")
