@@ -51,8 +51,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
-from surfacedisplay.config.limits import REPORT_LIMITS
-from surfacedisplay.config.reader import load_json
+from analysis.loader import read_json_report
 from surfacedisplay.errors import InputError
 
 REQUIRED = ("scene", "mean", "p95", "ms_per_frame")
@@ -230,11 +229,6 @@ def combine_scenes(points: Sequence[Measurement], how: str = "mean") -> list[Mea
     return out
 
 
-def worst_case(points: Sequence[Measurement]) -> list[Measurement]:
-    """Each setting measured on every scene, scored by its largest error and time over the scenes."""
-    return combine_scenes(points, "worst")
-
-
 def analyse(points: Sequence[Measurement], metric: str = "mean", time: str = "ms",
             combine: str = "mean") -> dict[str, dict[str, list[Measurement]]]:
     """Per scene (and combined over scenes when there are several): all points and the front."""
@@ -352,7 +346,7 @@ def run(args: argparse.Namespace) -> int:
 
     output_paths(args.output)  # a bad -o fails before the work, not after
     path = Path(args.data)
-    data = load_json(path, limits=REPORT_LIMITS).data
+    data = read_json_report(path)
     panels = analyse(parse_records(data, str(path)), args.metric, args.time, args.combine)
     figure = plot(panels, args.output, args.metric, args.time)
     png, pdf = figure.png, figure.pdf

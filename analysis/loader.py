@@ -1,4 +1,4 @@
-"""One pandas loader for session data, and explicit column look-up.
+"""One pandas loader for session data, explicit column look-up, and the reader of JSON reports.
 
 Where the data come from
 ------------------------
@@ -25,6 +25,10 @@ Whatever the source, the table that comes back has
 * ``value`` itself kept as the recorded answer (a number where it parses as
   one, else the text).
 
+The bench and validation commands' ``--json`` reports are read by
+:func:`read_json_report` (one error line naming the file, and the line and
+column of a syntax error).
+
 Columns are never guessed silently: an analysis states the names it accepts
 for each quantity (:func:`resolve_column`), and a missing one raises an
 :class:`~surfacedisplay.errors.InputError` whose one line names the column
@@ -39,8 +43,8 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterable, Sequence
 
-from surfacedisplay.config.limits import MAX_DATA_TABLE_BYTES
-from surfacedisplay.config.reader import read_text
+from surfacedisplay.config.limits import MAX_DATA_TABLE_BYTES, REPORT_LIMITS
+from surfacedisplay.config.reader import load_json, read_text
 from surfacedisplay.errors import InputError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -48,6 +52,19 @@ if TYPE_CHECKING:  # pragma: no cover
 
 #: Trial columns holding JSON text in the Psych-DS export.
 JSON_COLUMNS = ("stimulus", "extra", "value")
+
+
+def read_json_report(path: str | Path) -> Any:
+    """The parsed contents of a JSON report file, read by the one reader (strict JSON, bounded).
+
+    Raises
+    ------
+    InputError
+        One line naming the file (and the line and column of a JSON problem):
+        missing, not a regular file, over
+        :data:`~surfacedisplay.config.limits.REPORT_LIMITS`, or not strict JSON.
+    """
+    return load_json(path, limits=REPORT_LIMITS).data
 
 
 def _decode(cell: Any) -> Any:

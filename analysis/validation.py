@@ -41,8 +41,7 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
-from surfacedisplay.config.limits import REPORT_LIMITS
-from surfacedisplay.config.reader import load_json
+from analysis.loader import read_json_report
 from surfacedisplay.errors import InputError
 
 #: ImpastoR Table 1, six-channel simulation columns (mean, std, p90, max).
@@ -73,7 +72,7 @@ def read_report(path: str | Path) -> tuple[str, dict[str, Any]]:
         When the file is missing, not JSON, or none of the three kinds.
     """
     path = Path(path)
-    data = load_json(path, limits=REPORT_LIMITS).data
+    data = read_json_report(path)
     if isinstance(data, dict) and data.get("kind") == "gloss_reproduction":
         if not isinstance(data.get("samples"), list) or not data["samples"] or "angles_deg" not in data:
             raise InputError(f"{path}: gloss reproduction report without samples or angles_deg")

@@ -19,6 +19,9 @@ the parts every driver needs, so a new device only writes its decoder:
   periods), and reconnects with exponential back-off after an unplug.
 * :class:`RawTrafficLog`: an optional log of every byte received and sent,
   with arrival stamps, that :func:`read_raw_log` reads back.
+* :class:`StoppableThread`: the start/stop of one daemon thread with a stop
+  event, which the reader thread, the twins' clocks and the simulated lab's
+  choreography share; :func:`poll_until` waits for a condition.
 
 A decoder rejects a frame by raising :class:`Rejected` with a
 :class:`DropReason`; the frame is then counted and never passed on.
@@ -64,6 +67,67 @@ def poll_until(predicate: Callable[[], bool], timeout_s: float, *, interval_s: f
             return False
         time.sleep(interval_s)
     return True
+
+
+def close_quietly(resource: Any) -> None:
+    """Call ``resource.close()`` and ignore whatever it raises (a port or device that is already gone)."""
+    try:
+        resource.close()
+    except Exception:  # noqa: BLE001 - pyserial, hidapi and seabreeze raise their own types on a dead device
+        pass
+
+
+class StoppableThread:
+    """One daemon thread running ``target`` until :meth:`stop` asks it to end.
+
+    ``target`` takes no arguments and returns when :attr:`stopping` is set
+    (it waits on that event between steps). :meth:`start` starts a thread
+    unless one runs, so a stopped thread can be started again.
+
+    Parameters
+    ----------
+    target
+        The thread's loop.
+    name
+        The thread's name.
+    """
+
+    def __init__(self, target: Callable[[], None], name: str) -> None:
+        self.target = target
+        self.name = name
+        #: Set by :meth:`stop`; the loop ends when it is set.
+        self.stopping = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    @property
+    def running(self) -> bool:
+        """Whether the thread runs."""
+        return self._thread is not None and self._thread.is_alive()
+
+    def start(self) -> None:
+        """Start the thread unless it runs."""
+        if self.running:
+            return
+        self.stopping.clear()
+        self._thread = threading.Thread(target=self.target, name=self.name, daemon=True)
+        self._thread.start()
+
+    def stop(self, timeout_s: float = 5.0) -> bool:
+        """Ask the thread to end and wait up to ``timeout_s`` for it.
+
+        Returns
+        -------
+        bool
+            Whether no thread runs any more (False: it did not end in time).
+        """
+        self.stopping.set()
+        thread = self._thread
+        if thread is not None:
+            thread.join(timeout_s)
+            if thread.is_alive():
+                return False
+        self._thread = None
+        return True
 
 
 class DropReason(str, enum.Enum):
@@ -147,6 +211,50 @@ def checked_line(body: str) -> bytes:
     """
     payload = body.encode("ascii")
     return b"$" + payload + b"*" + f"{xor_checksum(payload):02X}".encode("ascii") + b"\r\n"
+
+
+def with_wrong_checksum(line: bytes, flip: int) -> bytes:
+    """A :func:`checked_line` whose checksum has the bits of ``flip`` inverted (a twin's fault).
+
+    Examples
+    --------
+    >>> with_wrong_checksum(checked_line("ACK"), 0x33)
+    b'$ACK*7A\\r\\n'
+    """
+    star = line.rindex(b"*")
+    wrong = (int(line[star + 1 : star + 3], 16) ^ flip) & 0xFF
+    return line[: star + 1] + f"{wrong:02X}".encode() + b"\r\n"
+
+
+class SequenceNumbers:
+    """The last sequence number of a stream, wrapping at ``modulus``.
+
+    Parameters
+    ----------
+    modulus
+        Sequence numbers run 0 .. modulus - 1.
+    """
+
+    def __init__(self, modulus: int) -> None:
+        self.modulus = int(modulus)
+        self.last: int | None = None
+
+    def reset(self) -> None:
+        """Forget the last number (after a reconnect)."""
+        self.last = None
+
+    def step(self, seq: int) -> int:
+        """Take ``seq``: the step from the last number (1 in order or first, 0 repeated, n > 1: n - 1 lost).
+
+        Examples
+        --------
+        >>> numbers = SequenceNumbers(65536)
+        >>> [numbers.step(s) for s in (65534, 65535, 2, 2)]
+        [1, 1, 3, 0]
+        """
+        step = 1 if self.last is None else (int(seq) - self.last) % self.modulus
+        self.last = int(seq)
+        return step
 
 
 def split_checked_line(frame: bytes) -> list[str]:
@@ -238,10 +346,7 @@ class SerialTransport:
     def close(self) -> None:
         port, self._serial = self._serial, None
         if port is not None:
-            try:
-                port.close()
-            except Exception:  # noqa: BLE001 - the port is already gone
-                pass
+            close_quietly(port)
 
     def read(self, timeout_s: float) -> bytes:
         import serial
@@ -654,8 +759,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
             self._owns_log = True
         self._lock = threading.Lock()
         self._new_sample = threading.Condition(self._lock)
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
+        self._reader = StoppableThread(self._run, f"sd-{name}")
         self._connected = False
         self._latest: Sample[T] | None = None
         self._listeners: list[Callable[[Sample[T]], None]] = []
@@ -675,22 +779,13 @@ class ThreadedDriver(abc.ABC, Generic[T]):
     # -- lifecycle ------------------------------------------------------------------------
     def start(self) -> "ThreadedDriver[T]":
         """Start the reader thread (it connects on its own and keeps reconnecting)."""
-        if self._thread is not None and self._thread.is_alive():
-            return self
-        self._stop.clear()
-        self._thread = threading.Thread(target=self._run, name=f"sd-{self.name}", daemon=True)
-        self._thread.start()
+        self._reader.start()
         return self
 
     def stop(self, timeout_s: float = 5.0) -> None:
         """Stop the reader thread and close the transport."""
-        self._stop.set()
-        thread = self._thread
-        if thread is not None:
-            thread.join(timeout_s)
-            if thread.is_alive():
-                raise DeviceError(f"{self.name}: reader thread did not stop within {timeout_s} s")
-        self._thread = None
+        if not self._reader.stop(timeout_s):
+            raise DeviceError(f"{self.name}: reader thread did not stop within {timeout_s} s")
 
     def close(self) -> None:
         """Stop and close the raw log if this driver opened it."""
@@ -707,7 +802,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
     @property
     def running(self) -> bool:
         """Whether the reader thread runs."""
-        return self._thread is not None and self._thread.is_alive()
+        return self._reader.running
 
     @property
     def connected(self) -> bool:
@@ -898,7 +993,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
 
     def _run(self) -> None:
         failures = 0
-        while not self._stop.is_set():
+        while not self._reader.stopping.is_set():
             try:
                 self._open_transport()
             except Exception as error:  # noqa: BLE001 - any failure to open is retried
@@ -906,7 +1001,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
                 with self._lock:
                     self._open_failures += 1
                 self.last_error = str(error) if isinstance(error, (DeviceError, OSError)) else f"{type(error).__name__}: {error}"
-                self._stop.wait(self.backoff.delay_s(failures))
+                self._reader.stopping.wait(self.backoff.delay_s(failures))
                 continue
             failures = 0
             with self._lock:
@@ -916,7 +1011,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
                 self.raw_log.event(f"connect {self._description()}")
             try:
                 self._on_connect()
-                while not self._stop.is_set():
+                while not self._reader.stopping.is_set():
                     frames, arrival_ns = self._read_frames(READ_TIMEOUT_S)
                     for frame in frames:
                         self._handle(frame, arrival_ns)
@@ -936,8 +1031,8 @@ class ThreadedDriver(abc.ABC, Generic[T]):
                         self.last_error = f"close: {type(error).__name__}: {error}"
                 self._count_drops(self.framer.reset().drops)
                 self._on_disconnect()
-            if not self._stop.is_set() and failures:
-                self._stop.wait(self.backoff.delay_s(failures))
+            if not self._reader.stopping.is_set() and failures:
+                self._reader.stopping.wait(self.backoff.delay_s(failures))
 
     def _description(self) -> str:
         return self.transport.description if self.transport is not None else self.name

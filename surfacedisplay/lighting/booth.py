@@ -12,6 +12,12 @@ captured ceiling).
 Sources: A (incandescent bulbs), D50 and D65 (fluorescent simulators behind
 the diffuser) and ``off``. Each has a relative spectral power distribution and
 an absolute luminance image of the light plane (cd/m², row 0 at b = 0).
+Protocols, presenters and the analysis name them in one vocabulary,
+:data:`BOOTH_SOURCE_NAMES` (lower case): ``tungsten`` and ``a`` are A,
+``daylight`` and ``d65`` are D65, ``d50`` is D50, ``off`` is the dark booth.
+No other name is accepted: the booth model renders these sources only, so a
+protocol that names another (``cool_white``, ``horizon`` and ``uv`` were once
+listed) is refused when it is read rather than failing when its block starts.
 The synthetic default images are scaled so that the illuminance on the booth
 floor's centre is ``DEFAULT_ILLUMINANCE_LX[name]``; a captured HDR image can
 replace them (:func:`load_luminance_image`, :meth:`LightBooth.with_captured`).
@@ -31,20 +37,57 @@ from surfacedisplay.geometry.rayplane import LightPlane
 
 #: Names of the booth's sources.
 SOURCE_NAMES = ("A", "D50", "D65", "off")
+#: Booth-source names of protocols, presenters and the analysis -> the booth's source (:data:`SOURCE_NAMES`).
+BOOTH_SOURCE_NAMES = {"off": "off", "tungsten": "A", "daylight": "D65", "d50": "D50", "d65": "D65", "a": "A"}
 #: Illuminance on the floor centre the synthetic images are scaled to, lux.
 DEFAULT_ILLUMINANCE_LX = {"A": 600.0, "D50": 1000.0, "D65": 1000.0, "off": 0.0}
 #: Spectrum (a :func:`surfacedisplay.spectral.datasets.illuminant` name) of each source.
 DEFAULT_SPECTRA = {"A": "A", "D50": "D50", "D65": "D65"}
+#: CIE illuminant name -> the booth source whose spectrum it is.
+SOURCE_OF_SPECTRUM = {spectrum: name for name, spectrum in DEFAULT_SPECTRA.items()}
 #: Default light-image resolution (rows along B, columns along A).
 DEFAULT_IMAGE_SHAPE = (50, 80)
 #: Rec. 709 / sRGB luminance weights for linear RGB captures.
 RGB_LUMINANCE_WEIGHTS = (0.2126, 0.7152, 0.0722)
 
 
+def as_light_image(values: np.ndarray, what: str = "light image") -> np.ndarray:
+    """A light image checked: a new non-empty (H, W) float array, finite and non-negative.
+
+    Raises
+    ------
+    InputError
+        Naming ``what``, for another shape or a negative or non-finite value.
+    """
+    image = np.array(values, dtype=float)
+    if image.ndim != 2 or image.size == 0:
+        raise InputError(f"{what} must be a non-empty (H, W) array, got shape {image.shape}")
+    if not np.all(np.isfinite(image)) or np.any(image < 0):
+        raise InputError(f"{what} must be finite and non-negative")
+    return image
+
+
 def _smooth_window(u: np.ndarray, edge: float) -> np.ndarray:
     """1 inside, falling smoothly (smoothstep) to 0 within ``edge`` of 0 and 1."""
     t = np.clip(np.minimum(u, 1.0 - u) / edge, 0.0, 1.0)
     return t * t * (3.0 - 2.0 * t)
+
+
+def _texel_centres_ab(shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Unit coordinates of an image's texel centres: a (cols,) along A, b (rows,) along B (row 0 at b = 0)."""
+    rows, cols = shape
+    return (np.arange(cols) + 0.5) / cols, (np.arange(rows) + 0.5) / rows
+
+
+def _texel_points_m(plane: LightPlane, shape: tuple[int, ...]) -> np.ndarray:
+    """(rows, cols, 3) world positions of the texel centres of an image on ``plane``, metres."""
+    a, b = _texel_centres_ab(shape)
+    return plane.point_at(*np.meshgrid(a, b))
+
+
+def _panel_frame(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(rows, cols) the smooth fall-off at the panel's frame."""
+    return _smooth_window(a, 0.02)[None, :] * _smooth_window(b, 0.02)[:, None]
 
 
 def fluorescent_image(shape: tuple[int, int], tube_b: tuple[float, ...], length_b_m: float, blur_m: float = 0.03) -> np.ndarray:
@@ -70,15 +113,12 @@ def fluorescent_image(shape: tuple[int, int], tube_b: tuple[float, ...], length_
     numpy.ndarray
         (rows, cols) relative luminance with peak about 1.
     """
-    rows, cols = shape
-    b = (np.arange(rows) + 0.5) / rows
-    a = (np.arange(cols) + 0.5) / cols
+    a, b = _texel_centres_ab(shape)
     sigma = blur_m / length_b_m
     bands = sum(np.exp(-0.5 * ((b - tb) / sigma) ** 2) for tb in tube_b)
     across = 0.15 + bands
     along = 0.6 + 0.4 * _smooth_window(a, 0.12)
-    frame = _smooth_window(a, 0.02)[None, :] * _smooth_window(b, 0.02)[:, None]
-    return across[:, None] * along[None, :] * frame
+    return across[:, None] * along[None, :] * _panel_frame(a, b)
 
 
 def bulb_image(shape: tuple[int, int], bulbs_ab: tuple[tuple[float, float], ...], size_m: tuple[float, float], radius_m: float = 0.025) -> np.ndarray:
@@ -100,16 +140,13 @@ def bulb_image(shape: tuple[int, int], bulbs_ab: tuple[tuple[float, float], ...]
     numpy.ndarray
         (rows, cols) relative luminance with peak about 1.
     """
-    rows, cols = shape
-    b = (np.arange(rows) + 0.5) / rows
-    a = (np.arange(cols) + 0.5) / cols
+    a, b = _texel_centres_ab(shape)
     x = a[None, :] * size_m[0]
     y = b[:, None] * size_m[1]
     spots = sum(
         np.exp(-0.5 * ((x - ba * size_m[0]) ** 2 + (y - bb * size_m[1]) ** 2) / radius_m**2) for ba, bb in bulbs_ab
     )
-    frame = _smooth_window(a, 0.02)[None, :] * _smooth_window(b, 0.02)[:, None]
-    return (0.02 + spots) * frame
+    return (0.02 + spots) * _panel_frame(a, b)
 
 
 def illuminance_lx(luminance_cd_m2: np.ndarray, plane: LightPlane, point_m: np.ndarray, normal: np.ndarray) -> float:
@@ -132,10 +169,7 @@ def illuminance_lx(luminance_cd_m2: np.ndarray, plane: LightPlane, point_m: np.n
         Illuminance, lux.
     """
     image = np.asarray(luminance_cd_m2, dtype=float)
-    h, w = image.shape
-    a = (np.arange(w) + 0.5) / w
-    b = (np.arange(h) + 0.5) / h
-    points = plane.point_at(*np.meshgrid(a, b))
+    points = _texel_points_m(plane, image.shape)
     to_light = points - np.asarray(point_m, dtype=float)
     d2 = np.sum(to_light**2, axis=-1)
     unit = to_light / np.sqrt(d2)[..., None]
@@ -167,11 +201,9 @@ class LightSource:
 
     def __post_init__(self) -> None:
         spectrum = np.array(self.spectrum, dtype=float).reshape(-1)
-        image = np.array(self.luminance_cd_m2, dtype=float)
         if spectrum.shape != (81,) or not np.all(np.isfinite(spectrum)) or np.any(spectrum < 0):
             raise InputError(f"source {self.name!r}: spectrum must be 81 finite non-negative values")
-        if image.ndim != 2 or image.size == 0 or not np.all(np.isfinite(image)) or np.any(image < 0):
-            raise InputError(f"source {self.name!r}: luminance image must be a finite non-negative (H, W) array")
+        image = as_light_image(self.luminance_cd_m2, f"source {self.name!r}: luminance image")
         spectrum.setflags(write=False)
         image.setflags(write=False)
         object.__setattr__(self, "spectrum", spectrum)
@@ -189,10 +221,7 @@ class LightSource:
 
     def texel_positions_m(self) -> np.ndarray:
         """(H, W, 3) world positions of the texel centres, metres."""
-        h, w = self.luminance_cd_m2.shape
-        a = (np.arange(w) + 0.5) / w
-        b = (np.arange(h) + 0.5) / h
-        return self.plane.point_at(*np.meshgrid(a, b))
+        return _texel_points_m(self.plane, self.luminance_cd_m2.shape)
 
     def resampled(self, shape: tuple[int, int]) -> "LightSource":
         """The same source on a coarser grid by exact block averaging.
