@@ -37,11 +37,14 @@ and the data it was looked for in.
 
 from __future__ import annotations
 
+import io
 import json
 import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterable, Sequence
 
+from surfacedisplay.config.limits import MAX_DATA_TABLE_BYTES, REPORT_LIMITS
+from surfacedisplay.config.reader import load_json, read_text
 from surfacedisplay.errors import InputError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -52,22 +55,16 @@ JSON_COLUMNS = ("stimulus", "extra", "value")
 
 
 def read_json_report(path: str | Path) -> Any:
-    """The parsed contents of a JSON report file.
+    """The parsed contents of a JSON report file, read by the one reader (strict JSON, bounded).
 
     Raises
     ------
     InputError
-        When the file is missing or unreadable (naming it), or not JSON (naming its line and column).
+        One line naming the file (and the line and column of a JSON problem):
+        missing, not a regular file, over
+        :data:`~surfacedisplay.config.limits.REPORT_LIMITS`, or not strict JSON.
     """
-    path = Path(path)
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{path}: cannot read ({error})") from None
-    except json.JSONDecodeError as error:
-        raise InputError(f"{path}:{error.lineno}:{error.colno}: not JSON ({error.msg})") from None
+    return load_json(path, limits=REPORT_LIMITS).data
 
 
 def _decode(cell: Any) -> Any:
@@ -112,11 +109,12 @@ def _read(path: Path) -> tuple["pd.DataFrame", str]:
 
     if not path.exists():
         raise InputError(f"{path}: no such file or folder")
-    if path.is_file():
+    if not path.is_dir():
         if path.suffix.lower() != ".csv":
             raise InputError(f"{path}: not a Psych-DS data file (*_data.csv) or a data folder")
+        text = read_text(path, MAX_DATA_TABLE_BYTES)  # regular files only, bounded
         try:
-            table = pd.read_csv(path, dtype={"subject": str, "study": str, "value": str})
+            table = pd.read_csv(io.StringIO(text), dtype={"subject": str, "study": str, "value": str})
         except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as error:
             raise InputError(f"{path}: cannot read as CSV ({' '.join(str(error).split())})") from None
         return table, str(path)

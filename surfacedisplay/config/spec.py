@@ -18,6 +18,7 @@ import yaml
 
 from surfacedisplay.config.errors import ConfigError
 from surfacedisplay.config.nodes import Where, kind_of, mapping_items, scalar_value
+from surfacedisplay.config.paths import resolve_inside
 from surfacedisplay.config.suggest import did_you_mean
 
 MISSING = object()
@@ -55,13 +56,14 @@ def _scalar(where: Where, expected: str) -> Any:
 
 
 class Str(Spec):
-    """A string, optionally from a fixed set of choices or matching a pattern."""
+    """A string, optionally from a fixed set of choices or matching a pattern (``min_length=1``: not empty)."""
 
     def __init__(self, enum: Sequence[str] | None = None, pattern: str | None = None,
-                 max_length: int = 10_000, description: str = "") -> None:
+                 max_length: int = 10_000, description: str = "", min_length: int = 0) -> None:
         self.enum = list(enum) if enum is not None else None
         self.pattern = pattern
         self.max_length = max_length
+        self.min_length = min_length
         self.description = description
 
     def check(self, where: Where) -> str:
@@ -70,6 +72,9 @@ class Str(Spec):
             raise where.error(f"expected a string, got {type(value).__name__} {value!r}")
         if len(value) > self.max_length:
             raise where.error(f"string longer than {self.max_length} characters")
+        if len(value) < self.min_length:
+            raise where.error("must not be empty" if self.min_length == 1 else
+                              f"string shorter than {self.min_length} characters")
         if self.enum is not None and value not in self.enum:
             raise where.error(f"unknown value {value!r}{did_you_mean(value, self.enum)}; expected one of {', '.join(self.enum)}")
         if self.pattern is not None and not re.fullmatch(self.pattern, value):
@@ -78,6 +83,8 @@ class Str(Spec):
 
     def json_schema(self) -> dict[str, Any]:
         schema: dict[str, Any] = {"type": "string", "maxLength": self.max_length}
+        if self.min_length:
+            schema["minLength"] = self.min_length
         if self.enum is not None:
             schema["enum"] = list(self.enum)
         if self.pattern is not None:
@@ -243,6 +250,75 @@ class ListOf(Spec):
         return self._with_description(schema)
 
 
+class Vector(Spec):
+    """A list of exactly ``length`` finite numbers (a position, a size, a shape), checked as a whole.
+
+    Errors name the list, not an item: ``expected a list of 3 finite numbers,
+    got [0.0, 0.3]``.
+
+    Parameters
+    ----------
+    length
+        How many numbers.
+    integer
+        Whole numbers only (``2.0`` is read as ``2``).
+    minimum
+        Smallest value of each number.
+    description
+        What it is, with its unit.
+    """
+
+    def __init__(self, length: int, *, integer: bool = False, minimum: float | None = None,
+                 description: str = "") -> None:
+        self.length = length
+        self.integer = integer
+        self.minimum = minimum
+        self.description = description
+
+    @property
+    def noun(self) -> str:
+        """What the items are, in words (``positive integers``, ``finite numbers``)."""
+        if self.integer:
+            return "positive integers" if self.minimum == 1 else (
+                "integers" if self.minimum is None else f"integers >= {self.minimum:g}")
+        return "finite numbers" if self.minimum is None else f"finite numbers >= {self.minimum:g}"
+
+    def check(self, where: Where) -> list[float | int]:
+        kind = kind_of(where.node)
+        expected = f"expected a list of {self.length} {self.noun}"
+        if kind != "list":
+            raise where.error(f"{expected}, got {_describe(kind)}")
+        nodes = where.node.value
+        values: list[Any] = []
+        good = len(nodes) == self.length
+        for index, node in enumerate(nodes[: self.length + 1]):
+            child = where.child(index, node)
+            value = scalar_value(child) if kind_of(node) == "scalar" else f"<{kind_of(node)}>"
+            values.append(value)
+            good = good and _is_number_within(value, self.integer, self.minimum)
+        if not good:
+            shown = values if len(nodes) <= self.length else values[: self.length] + ["..."]
+            raise where.error(f"{expected}, got {shown!r}")
+        return [int(v) if self.integer else float(v) for v in values]
+
+    def json_schema(self) -> dict[str, Any]:
+        item: dict[str, Any] = {"type": "integer" if self.integer else "number"}
+        if self.minimum is not None:
+            item["minimum"] = self.minimum
+        return self._with_description({"type": "array", "items": item, "minItems": self.length,
+                                       "maxItems": self.length})
+
+
+def _is_number_within(value: Any, integer: bool, minimum: float | None) -> bool:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    if isinstance(value, float) and not math.isfinite(value):
+        return False
+    if integer and isinstance(value, float) and not value.is_integer():
+        return False
+    return minimum is None or value >= minimum
+
+
 class MapOf(Spec):
     """A mapping with free keys (matching ``key_pattern``) and values of one spec."""
 
@@ -304,7 +380,7 @@ class Obj(Spec):
         result: dict[str, Any] = {}
         for key, child in mapping_items(where):
             if key not in self.fields:
-                line, column = _key_position(where, key)
+                line, column = key_position(where, key)
                 raise ConfigError(
                     child.file, line, column, child.field_path,
                     f"unknown key{did_you_mean(key, self.fields)}; allowed: {', '.join(self.fields)}",
@@ -340,7 +416,8 @@ class Obj(Spec):
         return self._with_description(schema)
 
 
-def _key_position(where: Where, key: str) -> tuple[int, int]:
+def key_position(where: Where, key: str) -> tuple[int, int]:
+    """1-based line and column of ``key`` in the mapping at ``where`` (the mapping's own when absent)."""
     for key_node, _ in where.node.value:
         if isinstance(key_node, yaml.ScalarNode) and str(key_node.value) == key:
             return key_node.start_mark.line + 1, key_node.start_mark.column + 1
@@ -412,8 +489,6 @@ class RelPath(Spec):
         self.as_string = as_string
 
     def check(self, where: Where) -> Path | str:
-        from surfacedisplay.config.paths import resolve_inside
-
         text = Str(max_length=4096).check(where)
         try:
             path = resolve_inside(text, where.shared.base_dir, where.shared.root, must_exist=self.must_exist)

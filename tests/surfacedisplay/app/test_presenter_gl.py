@@ -12,7 +12,7 @@ import pytest
 from display_models import display_model
 
 from surfacedisplay.app.presenter import DIRECT, GRID, TexelGridPresenter
-from surfacedisplay.render.scene_yaml import load_scene
+from surfacedisplay.render.scene import load_scene
 
 pytestmark = pytest.mark.gl
 

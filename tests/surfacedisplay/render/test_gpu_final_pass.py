@@ -10,7 +10,7 @@ from tolerances import CODE_TOLERANCE, SAME_CODE_FRACTION, SAME_GAMUT_FRACTION
 from surfacedisplay.app.reference_frame import frame_final_pass
 from surfacedisplay.render.gpu.final import final_pass_inputs
 from surfacedisplay.render.scene import RenderSettings
-from surfacedisplay.render.scene_yaml import load_scene
+from surfacedisplay.render.scene import load_scene
 
 pytestmark = pytest.mark.gl
 

@@ -16,7 +16,8 @@ from tolerances import GPU_BRIGHT_Y_CD_M2, GPU_MAX_DELTA_E00, GPU_MAX_RELATIVE_Y
 
 from surfacedisplay.render import reference
 from surfacedisplay.render.gpu import all_effects_variant, variant_for
-from surfacedisplay.render.scene_yaml import load_scene, resolve_scene_path, shipped_scenes
+from surfacedisplay.render.scene import load_scene
+from surfacedisplay.render.scene_yaml import resolve_scene_path, shipped_scenes
 from surfacedisplay.spectral import delta_e00, illuminant_xyz
 
 pytestmark = pytest.mark.gl
