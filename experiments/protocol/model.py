@@ -193,7 +193,7 @@ def build_design(data: Mapping[str, Any], root: Where) -> Design:
 
 def build_procedures(data: list[Mapping[str, Any]] | None, root: Where) -> tuple[ProcedureSpec, ...]:
     """Procedure templates, each checked by building one instance."""
-    from experiments.session.procedures import instantiate
+    from experiments.staircases.procedures import instantiate
     from surfacedisplay.errors import InputError
 
     specs = []

@@ -28,7 +28,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from experiments.protocol.protocol import Protocol
-from experiments.session.procedures import instantiate
+from experiments.staircases.procedures import instantiate
 from experiments.staircases import Interleaved
 from surfacedisplay.errors import InputError
 

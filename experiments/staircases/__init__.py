@@ -1,4 +1,7 @@
-"""Adaptive procedures: transformed up-down staircases, QUEST+, interleaving, estimates.
+"""Adaptive procedures: transformed up-down staircases, QUEST+, interleaving, estimates, and their builders.
+
+:mod:`experiments.staircases.procedures` builds a fresh procedure from a
+protocol template (the ``PROCEDURE_TYPES`` registry).
 
 Every procedure follows :class:`experiments.staircases.base.Procedure` and
 serialises its whole state with ``to_dict`` / ``from_dict``.

@@ -8,7 +8,7 @@ from experiments.protocol import json_schema
 from experiments.protocol.vocabulary import DEVICE_KEYS
 from experiments.responses.devices import RESPONSE_DEVICES, open_device
 from experiments.session.presenter import PRESENTERS, SimulatedPresenter
-from experiments.session.procedures import PROCEDURE_TYPES
+from experiments.staircases.procedures import PROCEDURE_TYPES
 from experiments.staircases import procedure_from_dict
 from experiments.staircases.base import PROCEDURE_KINDS
 from experiments.staircases.psychometric import FUNCTIONS

@@ -14,7 +14,7 @@ from scipy.stats import norm, spearmanr
 
 from experiments.observers.gloss import GlossObserver
 from experiments.protocol import Protocol
-from experiments.session.procedures import instantiate
+from experiments.staircases.procedures import instantiate
 from experiments.staircases import Interleaved
 from experiments.tasks.base import Done, TrialContext
 from experiments.tasks.gloss_scaling import GlossScaling, pair_schedule, paired_scale

@@ -42,13 +42,13 @@ def test_bad_scene_names_the_file(capsys, tmp_path):
     one_line_error(capsys, [str(tmp_path / "missing.yaml"), "--simulate"], 2, "missing.yaml")
     scene = tmp_path / "scene.yaml"
     scene.write_text("surface:\n  kind: colorchecker\ndisplay:\n  pitch_deg: steep\n")
-    one_line_error(capsys, [str(scene), "--simulate"], 2, "scene.yaml:4: display.pitch_deg")
+    one_line_error(capsys, [str(scene), "--simulate"], 2, "scene.yaml:4:14: display.pitch_deg")
 
 
 def test_bad_hardware_file_names_file_and_field(capsys, tmp_path):
     hardware = tmp_path / "hw.yaml"
     hardware.write_text("head_tracker:\n  driver: opentrack\n  port: 99999\n")
-    one_line_error(capsys, ["colorchecker", "--hardware", str(hardware), "--calibration", "c.json"], 2, "hw.yaml:3: head_tracker.port")
+    one_line_error(capsys, ["colorchecker", "--hardware", str(hardware), "--calibration", "c.json"], 2, "hw.yaml:3:9: head_tracker.port")
 
 
 def test_bad_numbers_are_refused(capsys):

@@ -128,11 +128,18 @@ def test_missing_file_and_nul_in_path(tmp_path):
         reader.read_text(str(tmp_path / "a\x00b"), 100)
 
 
-@pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0, reason="root reads files without permission")
-def test_unreadable_file(tmp_path):
+def test_unreadable_file(tmp_path, monkeypatch):
+    """A file the user may not read (EACCES from open; simulated, since CI runs as root, who may read anything)."""
     path = tmp_path / "secret.yaml"
     path.write_text("a: 1\n")
-    path.chmod(0)
+    real_open = os.open
+
+    def denied(file, flags, *args, **kwargs):
+        if str(file) == str(path):
+            raise PermissionError(13, "Permission denied", str(file))
+        return real_open(file, flags, *args, **kwargs)
+
+    monkeypatch.setattr(os, "open", denied)
     with pytest.raises(ConfigError, match="permission denied"):
         reader.read_text(path, 100)
 
