@@ -47,9 +47,10 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from analysis.loader import read_json_report
 from surfacedisplay.errors import InputError

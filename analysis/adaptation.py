@@ -98,8 +98,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -182,7 +183,7 @@ class AdaptationSettings:
         return str(level)
 
 
-def _pairs(trials: "pd.DataFrame", column: str) -> tuple["pd.Series", "pd.Series"]:
+def _pairs(trials: pd.DataFrame, column: str) -> tuple[pd.Series, pd.Series]:
     """u′ and v′ of a column holding ``[u′, v′]`` pairs (NaN where empty)."""
     import pandas as pd
 
@@ -205,7 +206,7 @@ def _pairs(trials: "pd.DataFrame", column: str) -> tuple["pd.Series", "pd.Series
     return pd.Series(us, index=trials.index, dtype=float), pd.Series(vs, index=trials.index, dtype=float)
 
 
-def _chromaticity_columns(trials: "pd.DataFrame", settings: AdaptationSettings) -> tuple["pd.Series", "pd.Series", str]:
+def _chromaticity_columns(trials: pd.DataFrame, settings: AdaptationSettings) -> tuple[pd.Series, pd.Series, str]:
     """The chosen u′ and v′ of every trial, and the column they came from."""
     if settings.u_column or settings.v_column:
         if not (settings.u_column and settings.v_column):
@@ -228,7 +229,7 @@ def _chromaticity_columns(trials: "pd.DataFrame", settings: AdaptationSettings) 
     raise AssertionError("unreachable: resolve_column raises")  # pragma: no cover
 
 
-def _fallback_estimates(trials: "pd.DataFrame", column: str, subject: str, factors: Sequence[str],
+def _fallback_estimates(trials: pd.DataFrame, column: str, subject: str, factors: Sequence[str],
                         have: set) -> list[dict[str, Any]]:
     """For cells without final-spacing choices: the task's running estimate of their last trial."""
     estimate = column[: -len("final_uv")] + "estimate_uv"
@@ -250,7 +251,7 @@ def _fallback_estimates(trials: "pd.DataFrame", column: str, subject: str, facto
     return rows
 
 
-def white_points(trials: "pd.DataFrame", settings: AdaptationSettings = AdaptationSettings()) -> "pd.DataFrame":
+def white_points(trials: pd.DataFrame, settings: AdaptationSettings = AdaptationSettings()) -> pd.DataFrame:
     """Per subject and condition, the mean chosen u′v′ (the white point).
 
     Parameters
@@ -312,7 +313,7 @@ def white_points(trials: "pd.DataFrame", settings: AdaptationSettings = Adaptati
     return out
 
 
-def add_degree_of_adaptation(points: "pd.DataFrame", settings: AdaptationSettings = AdaptationSettings()) -> "pd.DataFrame":
+def add_degree_of_adaptation(points: pd.DataFrame, settings: AdaptationSettings = AdaptationSettings()) -> pd.DataFrame:
     """Add N, S, D and d⊥ to a white-point table (columns ``target``, ``target_u``, ...).
 
     Returns
@@ -346,7 +347,7 @@ def add_degree_of_adaptation(points: "pd.DataFrame", settings: AdaptationSetting
     return table
 
 
-def complete_subjects(table: "pd.DataFrame", factors: Sequence[str]) -> tuple["pd.DataFrame", list[str]]:
+def complete_subjects(table: pd.DataFrame, factors: Sequence[str]) -> tuple[pd.DataFrame, list[str]]:
     """Subjects with a value in every condition, and the names of those dropped."""
     conditions = table[list(factors)].drop_duplicates()
     needed = len(conditions)
@@ -382,7 +383,7 @@ class AdaptationResult:
         The illuminants D is measured towards (S of the conditions): name -> u′v′.
     """
 
-    points: "pd.DataFrame"
+    points: pd.DataFrame
     conditions: list[dict[str, Any]]
     anova: list
     illuminants: dict[str, np.ndarray]
@@ -418,7 +419,7 @@ def condition_label(values: Sequence[str], factors: Sequence[str]) -> str:
     return ", ".join(f"{v}" for f, v in zip(factors, values))
 
 
-def summarise_conditions(table: "pd.DataFrame", settings: AdaptationSettings) -> list[dict[str, Any]]:
+def summarise_conditions(table: pd.DataFrame, settings: AdaptationSettings) -> list[dict[str, Any]]:
     """Per condition: n, mean u′v′ with intervals and bootstrap covariance, mean D with interval."""
     from analysis.stats import bootstrap_mean_2d, bootstrap_mean_ci
 
@@ -455,7 +456,7 @@ def booth_illuminant(level: str) -> str | None:
     return str(level) if str(level) in datasets.illuminant_names() else None
 
 
-def analyse(trials: "pd.DataFrame", settings: AdaptationSettings = AdaptationSettings()) -> AdaptationResult:
+def analyse(trials: pd.DataFrame, settings: AdaptationSettings = AdaptationSettings()) -> AdaptationResult:
     """The whole adaptation analysis of a trial table.
 
     Returns

@@ -8,7 +8,8 @@ not import the analysis that computes it; :mod:`analysis.adaptation` exports
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Mapping, Protocol, Sequence
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -41,7 +42,7 @@ class WhitePointResult(Protocol):
     """What :func:`plot` draws (the attributes of :class:`analysis.adaptation.AdaptationResult`)."""
 
     @property
-    def points(self) -> "pd.DataFrame":
+    def points(self) -> pd.DataFrame:
         """Per subject and condition: ``u_prime``, ``v_prime`` and the factor columns."""
 
     @property

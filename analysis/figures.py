@@ -6,9 +6,10 @@ importing :mod:`analysis` never touches matplotlib's global state.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from surfacedisplay.errors import InputError
 

@@ -56,8 +56,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -118,14 +119,14 @@ class GlossSettings:
             raise InputError(f"gloss curve must be one of {', '.join(CURVES)}, got {self.curve!r}")
 
 
-def _present(frame: "pd.DataFrame", names: Sequence[str]) -> str | None:
+def _present(frame: pd.DataFrame, names: Sequence[str]) -> str | None:
     for name in names:
         if name in frame.columns and frame[name].notna().any():
             return name
     return None
 
 
-def detect_design(trials: "pd.DataFrame", settings: GlossSettings) -> str:
+def detect_design(trials: pd.DataFrame, settings: GlossSettings) -> str:
     """``match`` or ``pairs`` from the columns present (or the setting).
 
     Matching when a test's gloss (other than the generic ``level``) and a
@@ -144,7 +145,7 @@ def detect_design(trials: "pd.DataFrame", settings: GlossSettings) -> str:
 
 # -- matching ---------------------------------------------------------------------------------
 
-def matching_trials(trials: "pd.DataFrame", settings: GlossSettings) -> "pd.DataFrame":
+def matching_trials(trials: pd.DataFrame, settings: GlossSettings) -> pd.DataFrame:
     """``subject``, ``reference_gu``, ``test_gu``, ``test_glossier`` of every usable trial.
 
     Raises
@@ -182,7 +183,7 @@ def matching_trials(trials: "pd.DataFrame", settings: GlossSettings) -> "pd.Data
     return table
 
 
-def subject_pses(table: "pd.DataFrame", settings: GlossSettings) -> tuple["pd.DataFrame", dict]:
+def subject_pses(table: pd.DataFrame, settings: GlossSettings) -> tuple[pd.DataFrame, dict]:
     """Per subject and reference: PSE, σ and their bootstrap intervals, and the bootstrap PSEs.
 
     Returns
@@ -291,7 +292,7 @@ def isotonic_curve(reference_gu: np.ndarray, pse: np.ndarray):
 class MatchingResult:
     """The matching analysis: per-subject PSEs, pooled PSEs and the curve."""
 
-    pses: "pd.DataFrame"
+    pses: pd.DataFrame
     pooled: list[dict[str, Any]]
     curve: dict[str, Any]
     settings: GlossSettings
@@ -304,7 +305,7 @@ class MatchingResult:
                 "curve": self.curve}
 
 
-def analyse_matching(trials: "pd.DataFrame", settings: GlossSettings = GlossSettings()) -> MatchingResult:
+def analyse_matching(trials: pd.DataFrame, settings: GlossSettings = GlossSettings()) -> MatchingResult:
     """PSEs per subject and pooled, and the monotone curve.
 
     Pooled intervals and the power law's intervals come from the two-level
@@ -405,7 +406,7 @@ def plot_matching(result: MatchingResult, out: str):
 
 # -- paired comparisons -------------------------------------------------------------------------
 
-def paired_counts(trials: "pd.DataFrame", settings: GlossSettings) -> tuple[list[str], dict[str, np.ndarray]]:
+def paired_counts(trials: pd.DataFrame, settings: GlossSettings) -> tuple[list[str], dict[str, np.ndarray]]:
     """Stimulus names and, per subject, the (K, K) matrix C[i, j] = times i was chosen over j.
 
     Raises
@@ -481,7 +482,7 @@ class PairsResult:
                 "proportions": self.proportions.tolist()}
 
 
-def analyse_pairs(trials: "pd.DataFrame", settings: GlossSettings = GlossSettings()) -> PairsResult:
+def analyse_pairs(trials: pd.DataFrame, settings: GlossSettings = GlossSettings()) -> PairsResult:
     """Thurstone scale with a bootstrap over subjects."""
     names, counts = paired_counts(trials, settings)
     subjects = sorted(counts)

@@ -49,8 +49,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -266,11 +267,11 @@ def gloss_reproduction(samples: Sequence[GlossSample] = GLOSS_SAMPLES, angles_de
         errors (peak ratio, RMS of log10 luminance).
     """
     from surfacedisplay.devices.pr655 import PR655
+    from surfacedisplay.display.final_pass import final_pass
+    from surfacedisplay.geometry import DisplayPose
     from surfacedisplay.lab.calibration import calibrate_simulated_display
     from surfacedisplay.lab.pr655_twin import PR655Twin
-    from surfacedisplay.display.final_pass import final_pass
     from surfacedisplay.lab.simulated_panel import SimulatedPanel
-    from surfacedisplay.geometry import DisplayPose
     from surfacedisplay.lighting import LightBooth, LightSource
     from surfacedisplay.render.reference import render
     from surfacedisplay.render.scene import Scene

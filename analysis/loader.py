@@ -40,8 +40,9 @@ from __future__ import annotations
 import io
 import json
 import math
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Iterable, Sequence
+from typing import TYPE_CHECKING, Any
 
 from surfacedisplay.config.limits import MAX_DATA_TABLE_BYTES, REPORT_LIMITS
 from surfacedisplay.config.reader import load_json, read_text
@@ -82,7 +83,7 @@ def _decode(cell: Any) -> Any:
     return cell
 
 
-def _from_store(data_dir: Path) -> "pd.DataFrame":
+def _from_store(data_dir: Path) -> pd.DataFrame:
     """Trials of every session in a ``sessions.sqlite``, as the export would write them."""
     import pandas as pd
 
@@ -100,7 +101,7 @@ def _from_store(data_dir: Path) -> "pd.DataFrame":
     return pd.DataFrame.from_records(records)
 
 
-def _read(path: Path) -> tuple["pd.DataFrame", str]:
+def _read(path: Path) -> tuple[pd.DataFrame, str]:
     """The raw table and a description of where it came from."""
     import pandas as pd
 
@@ -127,7 +128,7 @@ def _read(path: Path) -> tuple["pd.DataFrame", str]:
                      f"and data/*_data.csv, nor {DB_NAME})")
 
 
-def load_trials(path: str | Path) -> "pd.DataFrame":
+def load_trials(path: str | Path) -> pd.DataFrame:
     """Every answered trial under ``path`` as one normalised DataFrame.
 
     Parameters
@@ -173,7 +174,7 @@ def load_trials(path: str | Path) -> "pd.DataFrame":
     return table
 
 
-def resolve_column(frame: "pd.DataFrame", quantity: str, candidates: Sequence[str],
+def resolve_column(frame: pd.DataFrame, quantity: str, candidates: Sequence[str],
                    explicit: str | None = None) -> str:
     """The column of ``frame`` that holds ``quantity``.
 
@@ -208,7 +209,7 @@ def resolve_column(frame: "pd.DataFrame", quantity: str, candidates: Sequence[st
                      f"columns present: {', '.join(map(str, frame.columns))})")
 
 
-def numeric_column(frame: "pd.DataFrame", column: str, quantity: str) -> "pd.Series":
+def numeric_column(frame: pd.DataFrame, column: str, quantity: str) -> pd.Series:
     """``frame[column]`` as floats, with a one-line error naming a non-numeric row.
 
     Raises
@@ -231,7 +232,7 @@ def numeric_column(frame: "pd.DataFrame", column: str, quantity: str) -> "pd.Ser
     return values.astype(float)
 
 
-def drop_missing(frame: "pd.DataFrame", columns: Iterable[str], what: str) -> "pd.DataFrame":
+def drop_missing(frame: pd.DataFrame, columns: Iterable[str], what: str) -> pd.DataFrame:
     """Rows with every one of ``columns`` present; an error when none are left.
 
     Raises

@@ -33,8 +33,8 @@ permuted across its cells (permutation under the reduced model, ter Braak
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
-from typing import Sequence
 
 import numpy as np
 

@@ -10,7 +10,8 @@ own source.
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 from stimuli.params import Params
 from stimuli.registry import GENERATORS

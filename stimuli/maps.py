@@ -18,13 +18,13 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 from surfacedisplay.errors import InputError
 from surfacedisplay.lighting.booth import SOURCE_OF_SPECTRUM
 from surfacedisplay.materials.maps import MaterialMaps
-
 
 
 @dataclass(frozen=True)

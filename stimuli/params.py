@@ -9,7 +9,8 @@ parameter in its :class:`~surfacedisplay.errors.InputError`.
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 

@@ -37,7 +37,8 @@ the cursor, the background's u′v′ and the illuminant.
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 

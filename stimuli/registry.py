@@ -26,7 +26,8 @@ is adding a module. Nothing here imports the experiment engine.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Mapping
+from collections.abc import Callable, Mapping
+from typing import Any
 
 from surfacedisplay.registry import Registry
 

@@ -7,7 +7,8 @@ position ``target`` (0 left, 1 right) has its diffuse reflectance raised by
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 

@@ -6,7 +6,8 @@ Experiment logic lives in the separate ``experiments`` package.
 Importing this package has no side effects.
 """
 
-from importlib.metadata import PackageNotFoundError, version as _version
+from importlib.metadata import PackageNotFoundError
+from importlib.metadata import version as _version
 
 try:
     __version__ = _version("surfacedisplay")

@@ -25,8 +25,9 @@ from __future__ import annotations
 import json
 import shutil
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from surfacedisplay.errors import InputError
 
@@ -77,10 +78,6 @@ def run_demo(out: str | Path, *, subjects: int = 3, renderer: str = "auto", prot
     dict
         JSON-able: files written, sessions, degrees of adaptation, renderer statistics, timings.
     """
-    from surfacedisplay_demo.calibration import simulated_display_model
-    from surfacedisplay_demo.figure import adaptation_figure, degree_table
-    from surfacedisplay_demo.keypad import KeypadObserver
-    from surfacedisplay_demo.presenter import SurfaceDisplayPresenter
     from experiments.observers.neutral_point import NeutralPointObserver
     from experiments.protocol import Protocol
     from experiments.responses.simulated import task_observer
@@ -88,6 +85,10 @@ def run_demo(out: str | Path, *, subjects: int = 3, renderer: str = "auto", prot
     from experiments.storage import SessionStore
     from experiments.storage.psychds import export
     from experiments.tasks.neutral_point import NeutralPoint
+    from surfacedisplay_demo.calibration import simulated_display_model
+    from surfacedisplay_demo.figure import adaptation_figure, degree_table
+    from surfacedisplay_demo.keypad import KeypadObserver
+    from surfacedisplay_demo.presenter import SurfaceDisplayPresenter
 
     if not 1 <= int(subjects) <= 24:
         raise InputError(f"--subjects {subjects}: use 1 to 24")

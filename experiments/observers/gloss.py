@@ -17,8 +17,9 @@ glossier. The noise-free ψ is the truth a gloss scale is scored against.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -61,7 +62,7 @@ class GlossObserver:
             raise InputError("simulation.observer.sd: must be >= 0")
 
     @classmethod
-    def from_parameters(cls, parameters: Mapping[str, Any]) -> "GlossObserver":
+    def from_parameters(cls, parameters: Mapping[str, Any]) -> GlossObserver:
         """Build from ``simulation.observer`` (keys: function, exponent, knee, scale, sd)."""
         known = {"function", "exponent", "knee", "scale", "sd"}
         unknown = sorted(set(parameters) - known)

@@ -50,8 +50,9 @@ target -- the same actions a keypad maps its keys to.
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -101,7 +102,7 @@ class NeutralPointObserver:
     background_y: float = DEFAULT_BACKGROUND_Y
 
     @classmethod
-    def from_parameters(cls, parameters: Mapping[str, Any]) -> "NeutralPointObserver":
+    def from_parameters(cls, parameters: Mapping[str, Any]) -> NeutralPointObserver:
         """Build from a protocol's ``simulation.observer`` mapping.
 
         Keys: ``degree_of_adaptation`` (a list of ``{factor: level, ..., D: value}``

@@ -18,10 +18,10 @@ from typing import Any
 import yaml
 
 from experiments.protocol import model
+from experiments.protocol.schema import PROTOCOL
 from surfacedisplay.config.limits import YAML_LIMITS
 from surfacedisplay.config.nodes import Where
 from surfacedisplay.config.reader import Document, load_yaml, parse_yaml
-from experiments.protocol.schema import PROTOCOL
 from surfacedisplay.config.spec import from_json_schema
 from surfacedisplay.errors import InputError
 

@@ -8,12 +8,13 @@ builds it).
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
-from surfacedisplay.config.nodes import Where
 from experiments.protocol.schema import MAX_TRIALS
 from experiments.protocol.vocabulary import BOOTH_SOURCES, DEVICE_KEYS, ENGINE_ACTIONS
+from surfacedisplay.config.nodes import Where
 from surfacedisplay.config.suggest import did_you_mean
 
 

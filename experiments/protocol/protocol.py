@@ -8,13 +8,14 @@ modules import one way only.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
-from experiments.tasks import TASKS, Task
 from experiments.protocol import loader
 from experiments.protocol.model import Design, Metadata, ProcedureSpec, ResponseSpec
+from experiments.tasks import TASKS, Task
 
 
 @dataclass(frozen=True)
@@ -45,7 +46,7 @@ class Protocol:
     project_root: Path = field(default=Path("."))
 
     @classmethod
-    def load(cls, path: str | Path) -> "Protocol":
+    def load(cls, path: str | Path) -> Protocol:
         """Read and validate a protocol file (see :func:`load_protocol`).
 
         Raises
@@ -56,7 +57,7 @@ class Protocol:
         return cls(**loader.read_fields(path))
 
     @classmethod
-    def loads(cls, text: str, file: str = "<protocol>", base_dir: str | Path | None = None) -> "Protocol":
+    def loads(cls, text: str, file: str = "<protocol>", base_dir: str | Path | None = None) -> Protocol:
         """Validate protocol text, paths resolving against ``base_dir`` (see :func:`loads_protocol`)."""
         return cls(**loader.parse_fields(text, file, base_dir))
 

@@ -12,6 +12,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from experiments.protocol.vocabulary import BOOTH_SOURCES
+from experiments.responses.devices import RESPONSE_DEVICES
+from experiments.staircases import psychometric
 from surfacedisplay.config.spec import (
     AnyValue,
     Bool,
@@ -27,9 +30,6 @@ from surfacedisplay.config.spec import (
     Str,
     Tagged,
 )
-from experiments.protocol.vocabulary import BOOTH_SOURCES
-from experiments.responses.devices import RESPONSE_DEVICES
-from experiments.staircases import psychometric
 
 NAME = r"[A-Za-z][A-Za-z0-9_.-]{0,63}"
 IDENT = r"[A-Za-z_][A-Za-z0-9_]{0,39}"

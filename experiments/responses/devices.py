@@ -6,7 +6,8 @@ hardware file may name: ``opener(settings, window) -> KeyDeviceSource``.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Mapping
+from collections.abc import Callable, Mapping
+from typing import Any
 
 from experiments.responses.base import Query, Response
 from surfacedisplay.devices.hid_keypad import HidKeypad

@@ -12,7 +12,8 @@ derived from the session seed, so a resumed run answers identically.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Mapping
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
 

@@ -22,14 +22,15 @@ from __future__ import annotations
 
 import hashlib
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
 from experiments.protocol.protocol import Protocol
-from experiments.staircases.procedures import instantiate
 from experiments.staircases import Interleaved
+from experiments.staircases.procedures import instantiate
 from surfacedisplay.errors import InputError
 
 
@@ -232,7 +233,7 @@ class Engine:
         }
 
     @classmethod
-    def from_dict(cls, protocol: Protocol, seed: int, data: Mapping[str, Any]) -> "Engine":
+    def from_dict(cls, protocol: Protocol, seed: int, data: Mapping[str, Any]) -> Engine:
         """Continue a plan from :meth:`to_dict`."""
         try:
             engine = cls(protocol, seed, list(data["order"]))

@@ -20,7 +20,8 @@ read on the first lookup, so the engine never imports them.
 from __future__ import annotations
 
 import time
-from typing import Any, Callable, Mapping, Protocol, runtime_checkable
+from collections.abc import Callable, Mapping
+from typing import Any, Protocol, runtime_checkable
 
 from surfacedisplay.registry import Registry
 

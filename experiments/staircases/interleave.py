@@ -9,7 +9,8 @@ position) serialises with :meth:`Interleaved.to_dict`.
 
 from __future__ import annotations
 
-from typing import Any, Iterator, Mapping
+from collections.abc import Iterator, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -116,7 +117,7 @@ class Interleaved:
         }
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "Interleaved":
+    def from_dict(cls, data: Mapping[str, Any]) -> Interleaved:
         """Rebuild from :meth:`to_dict`."""
         try:
             procedures = {str(name): procedure_from_dict(d) for name, d in data["procedures"]}

@@ -7,7 +7,8 @@ template's settings (a fresh dict it may change) and the procedure's seed.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Mapping
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
 

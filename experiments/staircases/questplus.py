@@ -16,7 +16,8 @@ restored posterior is bit-for-bit the same.
 
 from __future__ import annotations
 
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -283,7 +284,7 @@ class QuestPlus:
         }
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "QuestPlus":
+    def from_dict(cls, data: Mapping[str, Any]) -> QuestPlus:
         """Rebuild from :meth:`to_dict`, replaying the answers."""
         try:
             procedure = cls(**dict(data["params"]))

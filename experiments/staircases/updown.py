@@ -36,7 +36,8 @@ because ``target * step_down == (1 - target) * step_up``.
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 from experiments.staircases.base import register_kind
 from surfacedisplay.errors import InputError
@@ -170,7 +171,7 @@ class UpDown:
         target: float,
         step_type: str = "lin",
         **kwargs: Any,
-    ) -> "UpDown":
+    ) -> UpDown:
         """Kaernbach's weighted up-down: 1-up/1-down with unequal steps.
 
         Parameters
@@ -350,7 +351,7 @@ class UpDown:
         }
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "UpDown":
+    def from_dict(cls, data: Mapping[str, Any]) -> UpDown:
         """Rebuild a staircase from :meth:`to_dict`."""
         try:
             staircase = cls(**dict(data["params"]))

@@ -23,10 +23,11 @@ from __future__ import annotations
 import json
 import sqlite3
 import time
+from collections.abc import Iterator, Mapping
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import Any
 
 from surfacedisplay.errors import InputError, SurfaceDisplayError
 
@@ -356,7 +357,7 @@ class SessionStore:
             self._writer.shutdown(wait=True)
             self._db.close()
 
-    def __enter__(self) -> "SessionStore":
+    def __enter__(self) -> SessionStore:
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -7,7 +7,7 @@ module of this package, so that a new task is a new module.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from surfacedisplay.registry import Registry

@@ -18,14 +18,15 @@ toward ``targets`` (``{parameter: value}``, jittered once per trial by
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
-from surfacedisplay.config.spec import Field, ListOf, Num, Obj, Str
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from experiments.tasks.forced_choice import ACTION
+from surfacedisplay.config.spec import Field, ListOf, Num, Obj, Str
 
 
 def _check_axis(axis: dict[str, Any], where) -> dict[str, Any]:

@@ -16,13 +16,14 @@ probability of a psychometric function at the trial's level (``observer:
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
-from surfacedisplay.config.spec import Field, ListOf, Obj, Str
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
+from surfacedisplay.config.spec import Field, ListOf, Obj, Str
 from surfacedisplay.errors import InputError
 
 ACTION = r"[A-Za-z_][A-Za-z0-9_]{0,39}"

@@ -28,13 +28,14 @@ is :class:`experiments.observers.gloss.GlossObserver`.
 from __future__ import annotations
 
 import itertools
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 import numpy as np
 
-from surfacedisplay.config.spec import Field, Int, ListOf, Num, Obj, Str
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
+from surfacedisplay.config.spec import Field, Int, ListOf, Num, Obj, Str
 from surfacedisplay.errors import InputError
 
 SIDES = ("left", "right")

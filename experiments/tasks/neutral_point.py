@@ -50,13 +50,14 @@ The simulated observer is :class:`experiments.observers.neutral_point.NeutralPoi
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
-from surfacedisplay.config.spec import Bool, Field, Int, ListOf, Num, Obj, Str
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
+from surfacedisplay.config.spec import Bool, Field, Int, ListOf, Num, Obj, Str
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral.chromaticity import illuminant_uv, uv_to_xyz
 

@@ -13,14 +13,15 @@ trial's condition, times ``scale``).
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
-from surfacedisplay.config.spec import Field, MapOf, Num, Obj
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from experiments.tasks.forced_choice import ACTION
+from surfacedisplay.config.spec import Field, MapOf, Num, Obj
 from surfacedisplay.errors import InputError
 
 

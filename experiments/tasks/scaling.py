@@ -13,7 +13,8 @@ compared count as p = 0.5. The scale's zero is its mean.
 
 from __future__ import annotations
 
-from typing import Any, Iterable, Sequence
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 

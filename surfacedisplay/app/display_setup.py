@@ -11,6 +11,7 @@ the display the simulation stands for.
 from __future__ import annotations
 
 from pathlib import Path
+
 from surfacedisplay.display.calibration_io import read_calibration
 from surfacedisplay.display.model import DisplayModel
 from surfacedisplay.lab.calibration import PEAK_CD_M2 as SIMULATED_PEAK_CD_M2

@@ -125,7 +125,7 @@ class FrameLog:
             self._file.close()
             self._file = None
 
-    def __enter__(self) -> "FrameLog":
+    def __enter__(self) -> FrameLog:
         return self
 
     def __exit__(self, *exc: object) -> None:

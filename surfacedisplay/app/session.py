@@ -19,9 +19,10 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from surfacedisplay.errors import DeviceError, InputError
 
@@ -149,10 +150,9 @@ class LiveSession:
     # -- opening ---------------------------------------------------------------------------
     def _open(self) -> None:
         from surfacedisplay.app.display_setup import load_display_model, simulated_display_model
+        from surfacedisplay.app.window import LiveWindow
         from surfacedisplay.lab.hardware import load_hardware, open_devices
         from surfacedisplay.render.scene import Scene
-
-        from surfacedisplay.app.window import LiveWindow
 
         config = self.config
         self.scene = Scene.from_yaml(config.scene)
@@ -216,9 +216,9 @@ class LiveSession:
         from surfacedisplay.app.frame_log import VERSION, FrameLog
         from surfacedisplay.app.loop import LiveLoop
         from surfacedisplay.app.pacing import FramePacer
+        from surfacedisplay.app.presenter import TexelGridPresenter
         from surfacedisplay.app.scene_state import LiveSceneBuilder
         from surfacedisplay.app.sensors import SensorHub
-        from surfacedisplay.app.presenter import TexelGridPresenter
         from surfacedisplay.render.gpu import GpuRenderer
 
         config = self.config
@@ -340,7 +340,7 @@ class LiveSession:
             self.devices = None
         self._opened = False
 
-    def __enter__(self) -> "LiveSession":
+    def __enter__(self) -> LiveSession:
         return self
 
     def __exit__(self, *exc: object) -> None:

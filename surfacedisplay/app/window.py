@@ -206,7 +206,7 @@ class LiveWindow:
             self._glfw.set_error_callback(None)
             self._glfw = None
 
-    def __enter__(self) -> "LiveWindow":
+    def __enter__(self) -> LiveWindow:
         return self
 
     def __exit__(self, *exc: object) -> None:

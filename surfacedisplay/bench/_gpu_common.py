@@ -38,7 +38,7 @@ def shipped_scene(
     channels: int | None = None,
     source: str | None = None,
     render: dict[str, Any] | None = None,
-) -> "Scene":
+) -> Scene:
     """A shipped (or any YAML) scene with its surface resolution, basis or render settings changed.
 
     The changed description goes through the ordinary YAML loader (written
@@ -84,7 +84,7 @@ def shipped_scene(
     return scene.with_(name=str(data.get("name", path.stem)))
 
 
-def time_draws(jobs: list[tuple["GpuRenderer", "Scene", "Variant | None"]], frames: int, warmup: int) -> list[list[float]]:
+def time_draws(jobs: list[tuple[GpuRenderer, Scene, Variant | None]], frames: int, warmup: int) -> list[list[float]]:
     """Milliseconds per frame of each job, drawn interleaved frame by frame.
 
     A job is (renderer, scene, variant). Each is drawn into its own

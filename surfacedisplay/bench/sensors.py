@@ -70,8 +70,8 @@ def measure(seconds: float, frame_hz: float, tracker_hz: float) -> dict[str, Any
     """Run the twins and drivers for ``seconds`` and return the measurements."""
     import numpy as np
 
-    from surfacedisplay.lab.hardware import DeviceSpec, HardwareConfig, open_devices
     from surfacedisplay.devices.head_tracker import HeadPath
+    from surfacedisplay.lab.hardware import DeviceSpec, HardwareConfig, open_devices
 
     config = HardwareConfig(
         devices={

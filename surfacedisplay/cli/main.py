@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 from importlib.metadata import entry_points
-from typing import Sequence
 
 from surfacedisplay import __version__
 from surfacedisplay.errors import SurfaceDisplayError

@@ -23,8 +23,8 @@ that a JSON file's fields have positions and the same validator (see
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 import re
+from dataclasses import dataclass, field
 from typing import Any
 
 import yaml
@@ -56,7 +56,7 @@ class Shared:
     limits: Limits = YAML_LIMITS
 
     @classmethod
-    def within(cls, limits: Limits, **kwargs: Any) -> "Shared":
+    def within(cls, limits: Limits, **kwargs: Any) -> Shared:
         """A fresh state whose node budget is ``limits.max_nodes``."""
         return cls(budget=limits.max_nodes, limits=limits, **kwargs)
 
@@ -81,7 +81,7 @@ class Where:
                 text += ("." if text else "") + str(part)
         return text
 
-    def child(self, key: str | int, node: yaml.Node) -> "Where":
+    def child(self, key: str | int, node: yaml.Node) -> Where:
         """The position of a child node."""
         if len(self.path) >= self.shared.limits.max_depth:
             raise self.error(f"nested too deeply (more than {self.shared.limits.max_depth} levels)")
@@ -92,7 +92,7 @@ class Where:
         self.shared.positions[path] = node
         return Where(self.file, path, node, self.shared)
 
-    def at(self, path: tuple[str | int, ...]) -> "Where":
+    def at(self, path: tuple[str | int, ...]) -> Where:
         """The position of a field visited earlier (or the nearest visited parent)."""
         probe = tuple(path)
         while probe and probe not in self.shared.positions:

@@ -47,7 +47,13 @@ from typing import Any
 from surfacedisplay.config.errors import ConfigError
 from surfacedisplay.config.limits import REPORT_LIMITS, YAML_LIMITS, Limits
 from surfacedisplay.config.nodes import (
-    JsonLoader, Shared, Where, compose, kind_of, mapping_items, line_column,
+    JsonLoader,
+    Shared,
+    Where,
+    compose,
+    kind_of,
+    line_column,
+    mapping_items,
 )
 from surfacedisplay.config.paths import project_root
 from surfacedisplay.config.spec import Spec

@@ -777,7 +777,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
         self._write_lock = threading.Lock()
 
     # -- lifecycle ------------------------------------------------------------------------
-    def start(self) -> "ThreadedDriver[T]":
+    def start(self) -> ThreadedDriver[T]:
         """Start the reader thread (it connects on its own and keeps reconnecting)."""
         self._reader.start()
         return self
@@ -793,7 +793,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
         if self._owns_log and self.raw_log is not None:
             self.raw_log.close()
 
-    def __enter__(self) -> "ThreadedDriver[T]":
+    def __enter__(self) -> ThreadedDriver[T]:
         return self.start()
 
     def __exit__(self, *exc: object) -> None:

@@ -88,7 +88,7 @@ class TrackerTransform:
     eye_offset_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     @classmethod
-    def from_config(cls, config: Mapping[str, Any] | None, where: str = "tracker_to_world") -> "TrackerTransform":
+    def from_config(cls, config: Mapping[str, Any] | None, where: str = "tracker_to_world") -> TrackerTransform:
         """Build from a mapping (the hardware YAML's ``tracker_to_world``).
 
         Keys: ``rotation_deg`` (extrinsic x, y, z Euler angles in degrees) or
@@ -262,14 +262,14 @@ class HeadPath:
         self.loop = loop
 
     @classmethod
-    def constant(cls, pose: Sequence[float]) -> "HeadPath":
+    def constant(cls, pose: Sequence[float]) -> HeadPath:
         """A head that stays at ``pose``."""
         return cls([0.0], [pose])
 
     @classmethod
     def sway(
         cls, centre: Sequence[float], amplitude_cm: Sequence[float], period_s: float, steps: int = 64
-    ) -> "HeadPath":
+    ) -> HeadPath:
         """A sinusoidal sway of the position about ``centre`` (6 values)."""
         t = np.linspace(0.0, period_s, steps + 1)
         poses = np.tile(np.asarray(centre, dtype=float), (t.size, 1))

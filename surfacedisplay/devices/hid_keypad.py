@@ -138,7 +138,7 @@ class HidKeypad:
 
     @classmethod
     def open(cls, vendor_id: int | None = None, product_id: int | None = None, path: bytes | str | None = None,
-             name: str = "keypad") -> "HidKeypad":
+             name: str = "keypad") -> HidKeypad:
         """Open a keypad through hidapi by vendor/product ID or hidraw path.
 
         Raises

@@ -38,8 +38,8 @@ from typing import Any
 import numpy as np
 
 from surfacedisplay.devices.base import close_quietly
-from surfacedisplay.spectral.radiometry import radiance_to_xyz
 from surfacedisplay.errors import DeviceError
+from surfacedisplay.spectral.radiometry import radiance_to_xyz
 
 #: Wavelength sampling (start, end, step) in nm of each supported model.
 MODEL_SAMPLING_NM: dict[str, tuple[float, float, float]] = {
@@ -233,7 +233,7 @@ class PR655:
         self._buffer = bytearray()
 
     # -- lifecycle ---------------------------------------------------------------------
-    def open(self) -> "PR655":
+    def open(self) -> PR655:
         """Open the port, enter remote mode and ask the model.
 
         Raises
@@ -268,11 +268,11 @@ class PR655:
                 pass
         self._close_port()
 
-    def reconnect(self) -> "PR655":
+    def reconnect(self) -> PR655:
         """Open the port again after an unplug (same settings, same exposure)."""
         return self.open()
 
-    def __enter__(self) -> "PR655":
+    def __enter__(self) -> PR655:
         return self.open()
 
     def __exit__(self, *exc: object) -> None:

@@ -94,7 +94,7 @@ class PtyPort:
         self.unplug()
         self._dir.cleanup()
 
-    def __enter__(self) -> "PtyPort":
+    def __enter__(self) -> PtyPort:
         return self
 
     def __exit__(self, *exc: object) -> None:

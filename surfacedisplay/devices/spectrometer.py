@@ -629,7 +629,7 @@ class SeabreezeTwin:
         with self._lock:
             self._plugged = True
 
-    def open(self, serial_number: str | None = None) -> "SeabreezeTwin":
+    def open(self, serial_number: str | None = None) -> SeabreezeTwin:
         """What ``Spectrometer.from_serial_number`` does (raises when unplugged)."""
         self._require()
         self.opened += 1

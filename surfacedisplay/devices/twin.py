@@ -52,7 +52,7 @@ class PeriodicTwin(abc.ABC):
         self._recording = False
 
     # -- lifecycle ---------------------------------------------------------------------
-    def start(self) -> "PeriodicTwin":
+    def start(self) -> PeriodicTwin:
         """Start emitting."""
         self._clock.start()
         return self
@@ -65,7 +65,7 @@ class PeriodicTwin(abc.ABC):
         """Stop and release the transport."""
         self.stop()
 
-    def __enter__(self) -> "PeriodicTwin":
+    def __enter__(self) -> PeriodicTwin:
         return self.start()
 
     def __exit__(self, *exc: object) -> None:

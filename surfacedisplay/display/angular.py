@@ -101,7 +101,7 @@ class AngularQuadric:
         return float(value) if np.ndim(value) == 0 else value.copy()
 
     @classmethod
-    def constant(cls, value: np.ndarray | float) -> "AngularQuadric":
+    def constant(cls, value: np.ndarray | float) -> AngularQuadric:
         """A quadric that does not depend on the view angles."""
         value = np.asarray(value, dtype=float)
         coefficients = np.zeros((N_QUADRIC_TERMS,) + value.shape)
@@ -109,7 +109,7 @@ class AngularQuadric:
         return cls(coefficients)
 
     @classmethod
-    def fit(cls, theta_rad: np.ndarray, phi_rad: np.ndarray, values: np.ndarray) -> "AngularQuadric":
+    def fit(cls, theta_rad: np.ndarray, phi_rad: np.ndarray, values: np.ndarray) -> AngularQuadric:
         """Least-squares fit to samples at view angles.
 
         Terms the samples cannot identify (no landscape or no portrait
@@ -141,7 +141,7 @@ class AngularQuadric:
         return {"coefficients": self.coefficients.tolist()}
 
     @classmethod
-    def from_dict(cls, data: dict) -> "AngularQuadric":
+    def from_dict(cls, data: dict) -> AngularQuadric:
         """Inverse of :meth:`to_dict`."""
         return cls(np.asarray(data["coefficients"], dtype=float))
 
@@ -199,7 +199,7 @@ class FalloffModel:
         return np.maximum(self.quadric(theta_rad, phi_rad), self.min_factor)
 
     @classmethod
-    def none(cls) -> "FalloffModel":
+    def none(cls) -> FalloffModel:
         """No fall-off: the factor is 1 everywhere."""
         return cls(AngularQuadric.constant(1.0))
 
@@ -211,7 +211,7 @@ class FalloffModel:
         relative_luminance: np.ndarray,
         *,
         min_factor: float = 0.05,
-    ) -> "FalloffModel":
+    ) -> FalloffModel:
         """Fit the elliptical paraboloid to relative luminances.
 
         The fit is a bounded linear least squares (scipy ``lsq_linear``) with
@@ -260,7 +260,7 @@ class FalloffModel:
         }
 
     @classmethod
-    def from_dict(cls, data: dict) -> "FalloffModel":
+    def from_dict(cls, data: dict) -> FalloffModel:
         """Inverse of :meth:`to_dict`."""
         return cls(
             AngularQuadric(np.asarray(data["coefficients"], dtype=float)),

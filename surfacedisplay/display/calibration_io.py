@@ -66,7 +66,7 @@ class Calibration:
 
 def now_utc() -> str:
     """The current time as ISO 8601 in UTC."""
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
 
 
 def write_calibration(path: str | Path, calibration: Calibration) -> Path:

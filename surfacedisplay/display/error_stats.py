@@ -27,7 +27,7 @@ class ErrorStats:
     max: float
 
     @classmethod
-    def of(cls, delta_e: np.ndarray) -> "ErrorStats":
+    def of(cls, delta_e: np.ndarray) -> ErrorStats:
         """Summarise an array of ΔE values."""
         values = np.ravel(np.asarray(delta_e, dtype=float))
         if values.size == 0:

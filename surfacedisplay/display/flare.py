@@ -158,7 +158,7 @@ class FlareLights:
         object.__setattr__(self, "colour", colour)
 
     @classmethod
-    def from_median_cut(cls, lights: object, plane_normal: np.ndarray, colour: np.ndarray | None = None) -> "FlareLights":
+    def from_median_cut(cls, lights: object, plane_normal: np.ndarray, colour: np.ndarray | None = None) -> FlareLights:
         """Light points from :func:`surfacedisplay.lighting.median_cut.median_cut` output.
 
         Parameters
@@ -175,7 +175,7 @@ class FlareLights:
         area = getattr(lights, "area_term_m2", None)
         if position is None or area is None:
             raise InputError("flare lights: the median-cut lights need a light plane (positions and area term)")
-        return cls(position, plane_normal, getattr(lights, "luminance_sum_cd_m2"), area, colour)
+        return cls(position, plane_normal, lights.luminance_sum_cd_m2, area, colour)
 
     @property
     def n_lights(self) -> int:
@@ -312,7 +312,7 @@ def plane_luminance_function(image: np.ndarray, plane: object) -> LuminanceFunct
     if values.ndim not in (2, 3) or values.shape[0] < 1 or values.shape[1] < 1:
         raise InputError(f"flare: light image must be (H, W) or (H, W, K), got {values.shape}")
     height, width = values.shape[:2]
-    normal = np.asarray(getattr(plane, "normal"), dtype=float)
+    normal = np.asarray(plane.normal, dtype=float)
 
     def luminance_at(origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
         hit = plane.intersect(origins, directions)  # type: ignore[attr-defined]

@@ -36,7 +36,7 @@ class GamutPolicy(str, enum.Enum):
     SCALE = "scale"
 
     @classmethod
-    def parse(cls, value: "str | GamutPolicy") -> "GamutPolicy":
+    def parse(cls, value: str | GamutPolicy) -> GamutPolicy:
         """Accept a policy or its name.
 
         Raises

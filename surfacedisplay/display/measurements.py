@@ -92,7 +92,7 @@ class Measurement:
         }
 
     @classmethod
-    def from_dict(cls, data: dict, *, where: str) -> "Measurement":
+    def from_dict(cls, data: dict, *, where: str) -> Measurement:
         """Inverse of :meth:`to_dict`; errors name ``where``."""
         try:
             group = str(data["group"])
@@ -145,7 +145,7 @@ class MeasurementSet:
         return {"input_bits": self.input_bits, "measurements": [m.to_dict() for m in self.measurements]}
 
     @classmethod
-    def from_dict(cls, data: dict, *, where: str = "measurements") -> "MeasurementSet":
+    def from_dict(cls, data: dict, *, where: str = "measurements") -> MeasurementSet:
         """Inverse of :meth:`to_dict`."""
         if not isinstance(data, dict) or not isinstance(data.get("measurements"), list):
             raise InputError(f"{where}: expected an object with a list 'measurements'")

@@ -144,11 +144,11 @@ class DisplayModel:
         """XYZ of the brightest white the model shows the same from every view (headroom · M · 1 + K)."""
         return self.headroom * self.primary_matrix_xyz.sum(axis=1) + self.black_xyz(theta_rad, phi_rad)
 
-    def with_settings(self, **changes: object) -> "DisplayModel":
+    def with_settings(self, **changes: object) -> DisplayModel:
         """A copy with some fields changed (for example ``headroom`` or ``gamut_policy``)."""
         return dataclasses.replace(self, **changes)
 
-    def with_peak_luminance(self, peak_cd_m2: float) -> "DisplayModel":
+    def with_peak_luminance(self, peak_cd_m2: float) -> DisplayModel:
         """A copy whose on-axis peak white is ``peak_cd_m2`` (sets the headroom).
 
         ImpastoR restricted its 400 cd/m² display to a 320 cd/m² peak to leave
@@ -269,7 +269,7 @@ class DisplayModel:
         }
 
     @classmethod
-    def from_dict(cls, data: dict, *, where: str = "display model") -> "DisplayModel":
+    def from_dict(cls, data: dict, *, where: str = "display model") -> DisplayModel:
         """Inverse of :meth:`to_dict`.
 
         Raises

@@ -100,7 +100,7 @@ class Frame:
         object.__setattr__(self, "rotation", rotation)
 
     @classmethod
-    def world(cls) -> "Frame":
+    def world(cls) -> Frame:
         """The world frame itself (identity)."""
         return cls(np.zeros(3), np.eye(3))
 

@@ -140,7 +140,7 @@ class DisplayPose:
         pivot_world_m: np.ndarray,
         screen_offset_m: np.ndarray,
         roll_fallback_rad: float = 0.0,
-    ) -> "DisplayPose":
+    ) -> DisplayPose:
         """Pose from an accelerometer reading (see :func:`pose_from_gravity`)."""
         pitch, roll = pose_from_gravity(gravity_display, roll_fallback_rad)
         return cls(pivot_world_m, screen_offset_m, pitch, roll)

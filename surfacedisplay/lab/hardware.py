@@ -55,7 +55,17 @@ from surfacedisplay.config.errors import ConfigError
 from surfacedisplay.config.limits import MAX_TABLE_BYTES, YAML_LIMITS
 from surfacedisplay.config.reader import Document, load_yaml, read_text
 from surfacedisplay.config.spec import (
-    ByKind, Choice, Field, Int, ListOf, Num, Obj, Str, Tagged, Vector, key_position,
+    ByKind,
+    Choice,
+    Field,
+    Int,
+    ListOf,
+    Num,
+    Obj,
+    Str,
+    Tagged,
+    Vector,
+    key_position,
 )
 from surfacedisplay.devices.head_tracker import TrackerTransform
 from surfacedisplay.errors import InputError
@@ -191,7 +201,7 @@ class HardwareConfig:
     path: Path | None = None
 
     @classmethod
-    def all_simulated(cls) -> "HardwareConfig":
+    def all_simulated(cls) -> HardwareConfig:
         """All three devices with their default drivers (for ``--simulate`` without a file)."""
         return cls(
             devices={
@@ -377,7 +387,7 @@ class DeviceSet:
         }
         return {kind: driver for kind, driver in found.items() if driver is not None}
 
-    def start(self) -> "DeviceSet":
+    def start(self) -> DeviceSet:
         """Start the twins, then the drivers (twins that send to a driver's UDP port start once it is bound)."""
         for kind, twin in self.twins.items():
             if kind != "head_tracker" and hasattr(twin, "start"):
@@ -403,7 +413,7 @@ class DeviceSet:
         for log in self._logs:
             log.close()
 
-    def __enter__(self) -> "DeviceSet":
+    def __enter__(self) -> DeviceSet:
         return self.start()
 
     def __exit__(self, *exc: object) -> None:

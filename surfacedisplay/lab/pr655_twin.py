@@ -24,7 +24,6 @@ status code), :meth:`inject_garbage` (bytes before the next answer),
 from __future__ import annotations
 
 import threading
-import time
 from collections import deque
 from dataclasses import dataclass
 
@@ -34,8 +33,8 @@ from surfacedisplay.devices.base import StoppableThread
 from surfacedisplay.devices.pr655 import format_status, spectrum_xyz, wavelengths_for
 from surfacedisplay.devices.pty import PtyPort
 from surfacedisplay.display.flare import FlareLights, ScreenReflectance, diffuse_flare, specular_flare_from_lights
-from surfacedisplay.lab.simulated_panel import SimulatedPanel
 from surfacedisplay.errors import InputError
+from surfacedisplay.lab.simulated_panel import SimulatedPanel
 
 #: Planck constant times the speed of light, J m (photon radiance in the M5 header).
 PLANCK_TIMES_C_J_M = 6.62607015e-34 * 299792458.0
@@ -63,7 +62,7 @@ class InstrumentNoise:
     weak_light_cd_m2: float = 0.02
 
     @classmethod
-    def none(cls) -> "InstrumentNoise":
+    def none(cls) -> InstrumentNoise:
         """A noiseless instrument (for tests of exact arithmetic)."""
         return cls(0.0, 0.0, 0.0, 0.0)
 
@@ -179,7 +178,7 @@ class PR655Twin:
         """The path the driver opens."""
         return self.port.path
 
-    def start(self) -> "PR655Twin":
+    def start(self) -> PR655Twin:
         """Start answering in a thread."""
         self._answering.start()
         return self
@@ -193,7 +192,7 @@ class PR655Twin:
         self.stop()
         self.port.close()
 
-    def __enter__(self) -> "PR655Twin":
+    def __enter__(self) -> PR655Twin:
         return self.start()
 
     def __exit__(self, *exc: object) -> None:

@@ -109,7 +109,7 @@ class SimulatedRig:
         finally:
             self.twin.close()
 
-    def __enter__(self) -> "SimulatedRig":
+    def __enter__(self) -> SimulatedRig:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -182,7 +182,7 @@ class InstrumentRig:
         finally:
             self.display.close()
 
-    def __enter__(self) -> "InstrumentRig":
+    def __enter__(self) -> InstrumentRig:
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -182,10 +182,10 @@ def validate_screen(
         JSON-able report: per source ``all``, ``in_gamut``, ``out_of_gamut`` statistics,
         ``n_out_of_gamut`` and the patch names, the simulation column, flare, and the calibration.
     """
-    from surfacedisplay.lab.pr655_twin import PR655Twin, TwinRoom
     from surfacedisplay.devices.pr655 import PR655
+    from surfacedisplay.lab.pr655_twin import PR655Twin, TwinRoom
     from surfacedisplay.lab.simulated_panel import SimulatedPanel
-    from surfacedisplay.spectral import ChannelBasis, WAVELENGTHS, datasets, delta_e00, illuminant_xyz, spectral_xyz
+    from surfacedisplay.spectral import WAVELENGTHS, ChannelBasis, datasets, delta_e00, illuminant_xyz, spectral_xyz
 
     if not white_cd_m2 > 0:
         raise InputError(f"screen validation: white_cd_m2 must be positive, got {white_cd_m2}")

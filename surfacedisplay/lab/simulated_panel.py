@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from surfacedisplay.spectral.radiometry import radiance_to_xyz
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.radiometry import radiance_to_xyz
 
 #: Name of the colour-science primaries the default panel uses.
 DEFAULT_PRIMARIES = "Apple Studio Display"
@@ -109,7 +109,7 @@ class SimulatedPanel:
         white_xy: tuple[float, float] = D65_XY,
         primaries_name: str = DEFAULT_PRIMARIES,
         **settings: object,
-    ) -> "SimulatedPanel":
+    ) -> SimulatedPanel:
         """The panel of ImpastoR: 400 cd/m² peak, 0.73 cd/m² black, D65 white.
 
         Parameters
@@ -147,7 +147,7 @@ class SimulatedPanel:
             raise InputError(f"simulated panel: white {white_xy} is outside the primaries' gamut")
         return cls(wavelengths, raw * gains, black, **settings)  # type: ignore[arg-type]
 
-    def resampled(self, wavelengths_nm: np.ndarray) -> "SimulatedPanel":
+    def resampled(self, wavelengths_nm: np.ndarray) -> SimulatedPanel:
         """The same panel with spectra evaluated at other wavelengths.
 
         colour-science's interpolator of the tabulated spectra is taken as

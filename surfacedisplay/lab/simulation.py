@@ -140,7 +140,7 @@ class Choreography:
         light = devices.booth_light
         self._sources = [] if light is None else [scene.source_name] + [n for n in light.names if n != scene.source_name]
 
-    def start(self) -> "Choreography":
+    def start(self) -> Choreography:
         """Start moving (the motion's time 0 is now)."""
         if self.motion == "static" and not self.faults:
             return self
@@ -154,7 +154,7 @@ class Choreography:
         if accel is not None and not accel.port.connected:
             accel.replug()
 
-    def __enter__(self) -> "Choreography":
+    def __enter__(self) -> Choreography:
         return self.start()
 
     def __exit__(self, *exc: object) -> None:

@@ -68,12 +68,12 @@ def write_hardware(out: Path, spectrometer_port: str, accelerometer_port: str, t
 
 def main(argv: list[str] | None = None) -> int:
     """Run the twins until standard input closes (see the module docstring)."""
-    from surfacedisplay.lab.simulation import Choreography, place_twins
     from surfacedisplay.devices.accelerometer import AccelerometerTwin
-    from surfacedisplay.lab.hardware import DeviceSet
     from surfacedisplay.devices.head_tracker import OpenTrackTwin
     from surfacedisplay.devices.spectrometer import BoothSpectrometerTwin
     from surfacedisplay.lab.booth_light import SimulatedBoothLight
+    from surfacedisplay.lab.hardware import DeviceSet
+    from surfacedisplay.lab.simulation import Choreography, place_twins
     from surfacedisplay.lighting.classify import booth_sensor_spectra, save_reference_spectra
     from surfacedisplay.render.scene import Scene
 

@@ -223,7 +223,7 @@ class LightSource:
         """(H, W, 3) world positions of the texel centres, metres."""
         return _texel_points_m(self.plane, self.luminance_cd_m2.shape)
 
-    def resampled(self, shape: tuple[int, int]) -> "LightSource":
+    def resampled(self, shape: tuple[int, int]) -> LightSource:
         """The same source on a coarser grid by exact block averaging.
 
         Parameters
@@ -317,7 +317,7 @@ class LightBooth:
         depth_m: float = 0.6,
         panel_size_m: tuple[float, float] = (0.8, 0.5),
         panel_drop_m: float = 0.01,
-    ) -> "LightBooth":
+    ) -> LightBooth:
         """A booth like the paper's GTI ColorMatcher with synthetic sources.
 
         Parameters
@@ -364,11 +364,11 @@ class LightBooth:
             raise InputError(f"unknown booth source {name!r} (have: {', '.join(self.sources)})")
         return self.sources[name]
 
-    def with_source(self, source: LightSource) -> "LightBooth":
+    def with_source(self, source: LightSource) -> LightBooth:
         """A copy with ``source`` added or replaced."""
         return replace(self, sources={**self.sources, source.name: source})
 
-    def with_captured(self, name: str, path: str | Path, cd_m2_per_unit: float = 1.0, spectrum: np.ndarray | None = None) -> "LightBooth":
+    def with_captured(self, name: str, path: str | Path, cd_m2_per_unit: float = 1.0, spectrum: np.ndarray | None = None) -> LightBooth:
         """A copy whose source ``name`` uses a captured luminance image.
 
         Parameters

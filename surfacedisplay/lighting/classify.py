@@ -312,7 +312,7 @@ class SourceClassifier:
         self.state = UNKNOWN
 
     @classmethod
-    def for_booth(cls, booth: Any = None, thresholds: Thresholds | None = None) -> "SourceClassifier":
+    def for_booth(cls, booth: Any = None, thresholds: Thresholds | None = None) -> SourceClassifier:
         """A classifier whose references are the booth's sources (:func:`booth_sensor_spectra`)."""
         return cls(booth_sensor_spectra(booth), thresholds)
 

@@ -63,7 +63,7 @@ class MipPyramid:
     levels: tuple[np.ndarray, ...]
 
     @classmethod
-    def build(cls, luminance_cd_m2: np.ndarray) -> "MipPyramid":
+    def build(cls, luminance_cd_m2: np.ndarray) -> MipPyramid:
         """Build every level down to 1×1.
 
         Parameters

@@ -98,12 +98,12 @@ class SpectralMap:
         object.__setattr__(self, "weights", _readonly(weights))
 
     @classmethod
-    def uniform(cls, spectrum: np.ndarray, shape: tuple[int, int]) -> "SpectralMap":
+    def uniform(cls, spectrum: np.ndarray, shape: tuple[int, int]) -> SpectralMap:
         """One spectrum everywhere: (81,) and (H, W) -> SpectralMap."""
         return cls(np.asarray(spectrum, dtype=float)[None], np.ones(shape + (1,)))
 
     @classmethod
-    def from_index(cls, spectra: np.ndarray, index: np.ndarray) -> "SpectralMap":
+    def from_index(cls, spectra: np.ndarray, index: np.ndarray) -> SpectralMap:
         """A palette of spectra (N, 81) and an (H, W) integer index map."""
         spectra = np.asarray(spectra, dtype=float)
         index = np.asarray(index)
@@ -122,7 +122,7 @@ class SpectralMap:
         """(H, W, 81) the per-texel spectra."""
         return self.weights @ self.spectra
 
-    def to_channels(self, basis: "ChannelBasis") -> np.ndarray:
+    def to_channels(self, basis: ChannelBasis) -> np.ndarray:
         """(H, W, C) channel values (the projection is linear, so mixtures project exactly)."""
         return self.weights @ basis.reflectance_to_channels(self.spectra)
 
@@ -198,11 +198,11 @@ class MaterialMaps:
         cls,
         size_m: tuple[float, float],
         rho_d_spectral: SpectralMap,
-        basis: "ChannelBasis",
+        basis: ChannelBasis,
         rho_s: np.ndarray | float | SpectralMap,
         alpha: np.ndarray | float,
         height_m: np.ndarray | None = None,
-    ) -> "MaterialMaps":
+    ) -> MaterialMaps:
         """Maps whose reflectances come from spectra, channel-coded with ``basis``.
 
         Parameters

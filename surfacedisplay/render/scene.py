@@ -90,7 +90,7 @@ class Scene:
 
     # -- loading ---------------------------------------------------------------------
     @classmethod
-    def from_yaml(cls, path: str | Path) -> "Scene":
+    def from_yaml(cls, path: str | Path) -> Scene:
         """Load a scene description (see :mod:`surfacedisplay.render.scene_yaml`).
 
         Parameters
@@ -110,7 +110,7 @@ class Scene:
         """
         return cls(**read_scene(path)._asdict())
 
-    def with_(self, **changes: Any) -> "Scene":
+    def with_(self, **changes: Any) -> Scene:
         """A copy with fields replaced (caches are not carried over)."""
         return replace(self, **changes)
 

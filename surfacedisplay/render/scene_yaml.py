@@ -53,7 +53,21 @@ import numpy as np
 from surfacedisplay.config.errors import ConfigError
 from surfacedisplay.config.limits import YAML_LIMITS
 from surfacedisplay.config.reader import Document, load_yaml
-from surfacedisplay.config.spec import Bool, ByKind, Choice, Field, Int, Level, ListOf, MapOf, Num, Obj, Str, Tagged, Vector
+from surfacedisplay.config.spec import (
+    Bool,
+    ByKind,
+    Choice,
+    Field,
+    Int,
+    Level,
+    ListOf,
+    MapOf,
+    Num,
+    Obj,
+    Str,
+    Tagged,
+    Vector,
+)
 from surfacedisplay.config.suggest import did_you_mean
 from surfacedisplay.errors import InputError
 from surfacedisplay.geometry import DisplayPose

@@ -28,7 +28,7 @@ def _check_pixels(pixels: tuple[int, int]) -> tuple[int, int]:
 
 
 def colorchecker(
-    basis: "ChannelBasis",
+    basis: ChannelBasis,
     pixels: tuple[int, int] = (60, 40),
     size_m: tuple[float, float] = (0.06, 0.04),
     chart: str = "ColorChecker N Ohta",
@@ -65,7 +65,7 @@ def colorchecker(
 
 
 def gloss_samples(
-    basis: "ChannelBasis",
+    basis: ChannelBasis,
     alphas: tuple[float, ...] = GLOSS_ALPHAS,
     pixels: tuple[int, int] = (60, 40),
     size_m: tuple[float, float] = (0.06, 0.04),
@@ -157,7 +157,7 @@ def brush_strokes(pixels: tuple[int, int], size_m: tuple[float, float], strokes:
 
 
 def impasto(
-    basis: "ChannelBasis",
+    basis: ChannelBasis,
     pixels: tuple[int, int] = (64, 48),
     size_m: tuple[float, float] = (0.048, 0.036),
     strokes: int = 14,
@@ -213,7 +213,7 @@ def impasto(
 
 
 def uniform(
-    basis: "ChannelBasis",
+    basis: ChannelBasis,
     reflectance: float | np.ndarray = 0.5,
     pixels: tuple[int, int] = (16, 12),
     size_m: tuple[float, float] = (0.016, 0.012),

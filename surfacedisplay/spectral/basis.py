@@ -108,7 +108,7 @@ class ChannelBasis:
         channels: int = 6,
         seed: int = 0,
         **settings: Any,
-    ) -> "ChannelBasis":
+    ) -> ChannelBasis:
         """Fit sampling functions and matrix minimising CIEDE2000.
 
         See :func:`surfacedisplay.spectral.fit.fit_channel_functions` for
@@ -131,7 +131,7 @@ class ChannelBasis:
         return cls(parts.reflectance_functions, parts.illuminant_functions, parts.matrix, parts.metadata)
 
     @classmethod
-    def default(cls, channels: int = 6) -> "ChannelBasis":
+    def default(cls, channels: int = 6) -> ChannelBasis:
         """The fitted basis shipped as package data.
 
         Parameters
@@ -210,7 +210,7 @@ class ChannelBasis:
             )
 
     @classmethod
-    def load(cls, path: str | Path) -> "ChannelBasis":
+    def load(cls, path: str | Path) -> ChannelBasis:
         """Read a basis written by :meth:`save`.
 
         The file is read by the one reader (a regular file of at most

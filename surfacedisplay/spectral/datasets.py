@@ -30,8 +30,8 @@ at 560 nm); scale them to the luminance you need.
 
 from __future__ import annotations
 
-from functools import lru_cache
-from typing import Callable
+from collections.abc import Callable
+from functools import cache, lru_cache
 
 import numpy as np
 
@@ -95,7 +95,7 @@ REFLECTANCE_SETS: dict[str, Callable[[], tuple[tuple[str, ...], np.ndarray]]] = 
 COLORCHECKER_SETS = ("ColorChecker N Ohta", "BabelColor Average")
 
 
-@lru_cache(maxsize=None)
+@cache
 def _reflectances_cached(name: str) -> tuple[tuple[str, ...], np.ndarray]:
     labels, values = REFLECTANCE_SETS[name]()
     values.setflags(write=False)
@@ -131,7 +131,7 @@ def illuminant_names() -> tuple[str, ...]:
     )
 
 
-@lru_cache(maxsize=None)
+@cache
 def _illuminant_cached(name: str) -> np.ndarray:
     import colour
 

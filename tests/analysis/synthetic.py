@@ -19,9 +19,9 @@ the tests know the true values the estimates must recover:
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Mapping, Sequence
 
 import numpy as np
 from scipy.special import ndtr

@@ -9,10 +9,10 @@ import pytest
 from scipy.special import ndtr
 
 from analysis.gloss import (
-    detect_design,
     GlossSettings,
     analyse_matching,
     analyse_pairs,
+    detect_design,
     plot_matching,
     plot_pairs,
     thurstone_case_v,

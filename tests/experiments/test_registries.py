@@ -8,9 +8,9 @@ from experiments.protocol import json_schema
 from experiments.protocol.vocabulary import DEVICE_KEYS
 from experiments.responses.devices import RESPONSE_DEVICES, open_device
 from experiments.session.presenter import PRESENTERS, SimulatedPresenter
-from experiments.staircases.procedures import PROCEDURE_TYPES
 from experiments.staircases import procedure_from_dict
 from experiments.staircases.base import PROCEDURE_KINDS
+from experiments.staircases.procedures import PROCEDURE_TYPES
 from experiments.staircases.psychometric import FUNCTIONS
 from experiments.tasks import TASKS
 from stimuli.registry import GENERATORS

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stimuli.registry import GENERATORS
 from stimuli.glossmeter import Glossmeter
+from stimuli.registry import GENERATORS
 from stimuli.textures import canvas_height
 from surfacedisplay.errors import InputError
 

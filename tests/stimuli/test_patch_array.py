@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stimuli.registry import GENERATORS
 from stimuli.colorimetry import channel_xyz, reflectance_xyz
 from stimuli.maps import StimulusMaps
 from stimuli.patch_array import lattice_offsets, lattice_uv, layout_positions, move_cursor
+from stimuli.registry import GENERATORS
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral.chromaticity import illuminant_uv, xyz_to_uv
 

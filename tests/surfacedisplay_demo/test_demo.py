@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from surfacedisplay_demo.pipeline import default_protocol, run_demo
 from surfacedisplay.cli.main import main
 from surfacedisplay.errors import InputError
+from surfacedisplay_demo.pipeline import default_protocol, run_demo
 
 
 def _short_protocol(folder: Path) -> Path:

@@ -59,8 +59,8 @@ def _latest_value(kind: str, driver: Any, monitor: Any) -> dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     """Handler of ``surfacedisplay devices``."""
-    from surfacedisplay.lab.hardware import load_hardware, open_devices
     from surfacedisplay.errors import InputError
+    from surfacedisplay.lab.hardware import load_hardware, open_devices
 
     if not (args.seconds >= 0 and math.isfinite(args.seconds)):
         raise InputError(f"--seconds must be a non-negative number, got {args.seconds}")

@@ -37,7 +37,7 @@ SPECULAR_MODE_CODES = MappingProxyType({"hybrid": 0, "median_cut": 1, "fis": 2})
 GPU_GAMUT_TOLERANCE = 1e-6
 
 #: ``#define`` name -> value of every shared constant (what the composer injects).
-SHADER_CONSTANTS: "MappingProxyType[str, int | float]" = MappingProxyType(
+SHADER_CONSTANTS: MappingProxyType[str, int | float] = MappingProxyType(
     {
         "SD_PI": math.pi,
         "SD_ALPHA_MIN": ALPHA_MIN,

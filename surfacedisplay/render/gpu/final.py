@@ -27,7 +27,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from surfacedisplay.render.scene import Scene
 
 
-def flare_lights(scene: "Scene") -> FlareLights | None:
+def flare_lights(scene: Scene) -> FlareLights | None:
     """The booth's light points for the screen flare, in XYZ; None with the source off.
 
     Parameters
@@ -52,8 +52,8 @@ def flare_lights(scene: "Scene") -> FlareLights | None:
 
 
 def final_pass_inputs(
-    scene: "Scene",
-    display: "DisplayModel",
+    scene: Scene,
+    display: DisplayModel,
     *,
     output_bits: int = 10,
     dither: bool | None = None,

@@ -31,8 +31,9 @@ from __future__ import annotations
 
 import contextlib
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -277,7 +278,7 @@ class GpuRenderer:
         finally:
             self._depth -= 1
 
-    def __enter__(self) -> "GpuRenderer":
+    def __enter__(self) -> GpuRenderer:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -358,12 +359,12 @@ class GpuRenderer:
             self._programs[variant] = shader
         return shader
 
-    def variant_for(self, scene: "Scene") -> Variant:
+    def variant_for(self, scene: Scene) -> Variant:
         """The scene's variant (cached while its maps, source and settings stay the same)."""
         return self._variant.get((scene.surface, scene.source, scene.basis, scene.settings), lambda: variant_for(scene))
 
     # -- data ------------------------------------------------------------------------------
-    def _horizon_map(self, scene: "Scene"):
+    def _horizon_map(self, scene: Scene):
         """The map the SHADOWS code tests against: the scene's, or that of its flat height map; None with shadows off."""
         if not scene.settings.shadows:
             return None
@@ -371,7 +372,7 @@ class GpuRenderer:
             return scene.horizon
         return horizon_map(scene.surface.height_m, scene.surface.texel_size_m, scene.settings.horizon_sectors)
 
-    def _scene_resources(self, scene: "Scene", variant: Variant, use_mask: bool) -> dict:
+    def _scene_resources(self, scene: Scene, variant: Variant, use_mask: bool) -> dict:
         surface = self._surface.get((scene.surface, self.map_dtype), lambda: upload_surface(self.ctx, scene.surface, self.map_dtype))
         horizon = None
         if Effect.SHADOWS in variant.effects:
@@ -391,7 +392,7 @@ class GpuRenderer:
         mask = self._mask.get((scene,), lambda: upload_mask(self.ctx, scene.seen)) if use_mask else self._dummy_mask
         return {"surface": surface, "horizon": horizon, "pyramid": pyramid, "lights": lights, "mask": mask}
 
-    def _checked_variant(self, scene: "Scene", variant: Variant | None) -> Variant:
+    def _checked_variant(self, scene: Scene, variant: Variant | None) -> Variant:
         needed = self.variant_for(scene)
         if variant is None:
             return needed
@@ -410,7 +411,7 @@ class GpuRenderer:
             )
         return variant
 
-    def _surface_pass(self, scene: "Scene", framebuffer, variant: Variant, exposure: float) -> None:
+    def _surface_pass(self, scene: Scene, framebuffer, variant: Variant, exposure: float) -> None:
         """Draw the surface pass into a framebuffer (cleared to zero first)."""
         framebuffer.use()
         framebuffer.clear(0.0, 0.0, 0.0, 0.0)
@@ -459,7 +460,7 @@ class GpuRenderer:
         buffer.write(uni.fis_sample_terms(n_samples).tobytes())
         return buffer
 
-    def _surface_height_range(self, scene: "Scene") -> tuple[float, float]:
+    def _surface_height_range(self, scene: Scene) -> tuple[float, float]:
         surface = self._surface.get((scene.surface, self.map_dtype), lambda: upload_surface(self.ctx, scene.surface, self.map_dtype))
         return surface.height_range_m
 
@@ -469,7 +470,7 @@ class GpuRenderer:
             self._targets[size] = (texture, self.ctx.framebuffer(color_attachments=[texture]))
         return self._targets[size]
 
-    def _frame_size(self, scene: "Scene") -> tuple[int, int]:
+    def _frame_size(self, scene: Scene) -> tuple[int, int]:
         if self.size is not None:
             return self.size
         h, w = scene.shape
@@ -479,12 +480,12 @@ class GpuRenderer:
     @_current_context
     def draw(
         self,
-        scene: "Scene",
+        scene: Scene,
         framebuffer,
         *,
         variant: Variant | None = None,
         exposure: float = 1.0,
-        display: "DisplayModel | None" = None,
+        display: DisplayModel | None = None,
         output_bits: int = 10,
         dither: bool | None = None,
         flare: bool = True,
@@ -525,7 +526,7 @@ class GpuRenderer:
             self.after_pass()
 
     @_current_context
-    def render(self, scene: "Scene", *, variant: Variant | None = None, exposure: float = 1.0) -> np.ndarray:
+    def render(self, scene: Scene, *, variant: Variant | None = None, exposure: float = 1.0) -> np.ndarray:
         """Render a frame and read it back.
 
         Parameters
@@ -578,8 +579,8 @@ class GpuRenderer:
     @_current_context
     def render_counts(
         self,
-        scene: "Scene",
-        display: "DisplayModel",
+        scene: Scene,
+        display: DisplayModel,
         *,
         output_bits: int = 10,
         dither: bool | None = None,

@@ -36,7 +36,7 @@ def _vec(values) -> tuple[float, ...]:
     return tuple(float(v) for v in np.asarray(values, dtype=float).ravel())
 
 
-def surface_placement(scene: "Scene", target_pixels: tuple[int, int]) -> dict:
+def surface_placement(scene: Scene, target_pixels: tuple[int, int]) -> dict:
     """Uniforms of ``texel_grid.glsl`` and ``surface_placement.glsl``: fragments on texels, texels on the screen.
 
     Parameters
@@ -67,7 +67,7 @@ def surface_placement(scene: "Scene", target_pixels: tuple[int, int]) -> dict:
     return uniforms
 
 
-def seen_test(scene: "Scene", height_range_m: tuple[float, float]) -> tuple[float, bool]:
+def seen_test(scene: Scene, height_range_m: tuple[float, float]) -> tuple[float, bool]:
     """The eye's signed distance to the screen plane and whether the GPU may decide ``seen``.
 
     A texel is seen when the eye is in front of it: ``d - h > 0`` with d the
@@ -99,7 +99,7 @@ def seen_test(scene: "Scene", height_range_m: tuple[float, float]) -> tuple[floa
     return distance, bool(low - band <= distance <= high + band)
 
 
-def frame_uniforms(scene: "Scene", target_pixels: tuple[int, int], use_mask: bool, distance_m: float, exposure: float) -> dict:
+def frame_uniforms(scene: Scene, target_pixels: tuple[int, int], use_mask: bool, distance_m: float, exposure: float) -> dict:
     """Per-frame uniforms of the surface pass (placement, eye, source, light plane, settings).
 
     Parameters
@@ -150,7 +150,7 @@ def frame_uniforms(scene: "Scene", target_pixels: tuple[int, int], use_mask: boo
     return uniforms
 
 
-def light_records(lights: "MedianCutLights", screen_centre_m: np.ndarray) -> np.ndarray:
+def light_records(lights: MedianCutLights, screen_centre_m: np.ndarray) -> np.ndarray:
     """The median-cut lights as the shader's storage buffer: (n, 8) float32.
 
     Per light: position relative to the screen centre (metres), mean
@@ -190,7 +190,7 @@ def fis_sample_terms(n_samples: int) -> np.ndarray:
     return np.ascontiguousarray(terms, dtype=np.float32)
 
 
-def final_pass_geometry(scene: "Scene", target_pixels: tuple[int, int]) -> dict:
+def final_pass_geometry(scene: Scene, target_pixels: tuple[int, int]) -> dict:
     """Uniforms of ``final_pass.frag.glsl`` besides those of ``display_inverse.glsl``."""
     uniforms = surface_placement(scene, target_pixels)
     uniforms["u_screen_centre_m"] = _vec(scene.pose.screen_frame.origin_m)

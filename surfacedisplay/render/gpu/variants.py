@@ -84,7 +84,7 @@ class Variant:
                     raise InputError(f"shader variant: effect {effect.value} needs {needed.value}")
 
     @classmethod
-    def all_effects(cls, channels: int, specular_channels: int = 1) -> "Variant":
+    def all_effects(cls, channels: int, specular_channels: int = 1) -> Variant:
         """The full shader: every effect compiled in."""
         return cls(frozenset(Effect), channels, specular_channels)
 
@@ -103,7 +103,7 @@ class Variant:
         return f"C{self.channels}/S{self.specular_channels}:{effects}"
 
 
-def variant_for(scene: "Scene") -> Variant:
+def variant_for(scene: Scene) -> Variant:
     """The variant a scene calls for.
 
     Its effects are :func:`~surfacedisplay.render.effects.scene_effects` of
@@ -117,6 +117,6 @@ def variant_for(scene: "Scene") -> Variant:
     return Variant(scene_effects(scene), scene.surface.channels, int(scene.surface.rho_s.shape[-1]))
 
 
-def all_effects_variant(scene: "Scene") -> Variant:
+def all_effects_variant(scene: Scene) -> Variant:
     """The all-effects variant for a scene's maps (same C and ρ_s channels)."""
     return Variant.all_effects(scene.surface.channels, int(scene.surface.rho_s.shape[-1]))

@@ -6,15 +6,13 @@ a subprocess (``protocol check``), where the exit code and stderr are checked.
 
 from __future__ import annotations
 
-import copy
 import re
 import subprocess
 import sys
 
 import pytest
-import yaml
 
-from experiments.protocol import Protocol, ConfigError
+from experiments.protocol import ConfigError, Protocol
 
 BASE_TEXT_FIELDS = None
 

@@ -7,8 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from experiments.staircases import QuestPlus, procedure_from_dict
-from experiments.staircases import psychometric
+from experiments.staircases import QuestPlus, procedure_from_dict, psychometric
 from surfacedisplay.errors import InputError
 
 # Watson (2017), example 1 ("Estimation of contrast threshold {1, 1, 2}"): the

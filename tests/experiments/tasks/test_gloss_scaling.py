@@ -14,8 +14,8 @@ from scipy.stats import norm, spearmanr
 
 from experiments.observers.gloss import GlossObserver
 from experiments.protocol import Protocol
-from experiments.staircases.procedures import instantiate
 from experiments.staircases import Interleaved
+from experiments.staircases.procedures import instantiate
 from experiments.tasks.base import Done, TrialContext
 from experiments.tasks.gloss_scaling import GlossScaling, pair_schedule, paired_scale
 from experiments.tasks.scaling import thurstone_case_v, win_matrix

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from experiments.tasks import TASKS, Task, register
 from experiments.protocol import ConfigError
-from surfacedisplay.config.nodes import Shared, Where, compose
+from experiments.tasks import TASKS, Task, register
 from experiments.tasks.base import Continue, Done, TrialContext
+from surfacedisplay.config.nodes import Shared, Where, compose
 from surfacedisplay.errors import InputError
 
 

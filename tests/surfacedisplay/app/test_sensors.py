@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from surfacedisplay.app.sensors import SensorHub
-from surfacedisplay.lab.simulation import place_twins, tracker_values_for
-from surfacedisplay.lab.hardware import open_devices
 from surfacedisplay.devices.head_tracker import TrackerTransform
+from surfacedisplay.lab.hardware import open_devices
+from surfacedisplay.lab.simulation import place_twins, tracker_values_for
 from surfacedisplay.lighting.classify import BoothLightMonitor, SourceClassifier
 from surfacedisplay.render.scene import Scene
 

@@ -7,7 +7,6 @@ the reconnect loop are the shipped ones.
 
 from __future__ import annotations
 
-
 import pytest
 
 from surfacedisplay.devices.base import (

@@ -11,9 +11,9 @@ import pytest
 from surfacedisplay.devices.accelerometer import Accelerometer
 from surfacedisplay.devices.base import poll_until, read_raw_log
 from surfacedisplay.devices.head_tracker import DEFAULT_PORT, HeadTracker
-from surfacedisplay.lab.hardware import HardwareConfig, load_hardware, open_devices
 from surfacedisplay.devices.spectrometer import OceanOpticsSpectrometer, PR655Spectrometer, SerialBoothSpectrometer
 from surfacedisplay.errors import InputError
+from surfacedisplay.lab.hardware import HardwareConfig, load_hardware, open_devices
 from tests.surfacedisplay.devices.waiting import TIMEOUT_S
 
 FULL = """\

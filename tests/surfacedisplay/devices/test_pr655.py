@@ -17,9 +17,9 @@ from surfacedisplay.devices.pr655 import (
     format_status,
     wavelengths_for,
 )
+from surfacedisplay.errors import DeviceError
 from surfacedisplay.lab.pr655_twin import InstrumentNoise, PR655Twin
 from surfacedisplay.lab.simulated_panel import SimulatedPanel
-from surfacedisplay.errors import DeviceError
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from surfacedisplay.devices.base import Backoff
-from surfacedisplay.lab.pr655_twin import PR655Twin
 from surfacedisplay.devices.spectrometer import (
     OFF,
     BoothSpectrometerTwin,
@@ -20,9 +19,10 @@ from surfacedisplay.devices.spectrometer import (
     format_spc_line,
     resample_to_grid,
 )
-from surfacedisplay.lab.booth_light import SimulatedBoothLight
-from surfacedisplay.lab.simulated_panel import SimulatedPanel
 from surfacedisplay.errors import DeviceError, InputError
+from surfacedisplay.lab.booth_light import SimulatedBoothLight
+from surfacedisplay.lab.pr655_twin import PR655Twin
+from surfacedisplay.lab.simulated_panel import SimulatedPanel
 from surfacedisplay.spectral import WAVELENGTHS, ChannelBasis, datasets
 from tests.surfacedisplay.devices.waiting import TIMEOUT_S, wait_until
 

@@ -7,14 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from surfacedisplay.lab.pr655_twin import InstrumentNoise
 from surfacedisplay.display.calibration_io import Calibration, now_utc, read_calibration, write_calibration
 from surfacedisplay.display.characterize import characterize
 from surfacedisplay.display.measurements import MeasurementSet, standard_plan
+from surfacedisplay.errors import DeviceError, InputError
 from surfacedisplay.lab.measure import run_plan
+from surfacedisplay.lab.pr655_twin import InstrumentNoise
 from surfacedisplay.lab.rigs import SimulatedRig
 from surfacedisplay.lab.simulated_panel import SimulatedPanel
-from surfacedisplay.errors import DeviceError, InputError
 
 
 @pytest.fixture(scope="module")

@@ -120,10 +120,9 @@ def test_bad_light_arrays_are_refused():
 
 
 def test_median_cut_lights_and_the_light_image_feed_the_flare():
+    from surfacedisplay.display.flare import plane_luminance_function
     from surfacedisplay.geometry.rayplane import LightPlane
     from surfacedisplay.lighting.median_cut import median_cut
-
-    from surfacedisplay.display.flare import plane_luminance_function
 
     # A 0.6 m square panel 0.5 m above the screen, facing down, uniform 800 cd/m².
     plane = LightPlane([-0.3, 0.3, 0.5], [1.0, 0.0, 0.0], [0.0, -1.0, 0.0], 0.6, 0.6)

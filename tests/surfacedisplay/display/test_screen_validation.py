@@ -10,10 +10,10 @@ import pytest
 from surfacedisplay.display.characterize import characterize
 from surfacedisplay.display.flare import illuminance
 from surfacedisplay.display.measurements import standard_plan
+from surfacedisplay.errors import InputError
 from surfacedisplay.lab.measure import run_plan
 from surfacedisplay.lab.rigs import SimulatedRig
 from surfacedisplay.lab.screen_validation import ValidationBooth, format_screen_table, validate_screen
-from surfacedisplay.errors import InputError
 
 
 def spectral_identity_basis():

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from surfacedisplay.errors import InputError
-from surfacedisplay.geometry import LightPlane, Frame, normalize, observer_from_tracker, view_directions
+from surfacedisplay.geometry import Frame, LightPlane, normalize, observer_from_tracker, view_directions
 
 
 def ceiling() -> LightPlane:

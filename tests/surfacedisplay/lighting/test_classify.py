@@ -9,8 +9,8 @@ import pytest
 
 from surfacedisplay.devices.base import Backoff, poll_until
 from surfacedisplay.devices.spectrometer import BoothSpectrometerTwin, SerialBoothSpectrometer
-from surfacedisplay.lab.booth_light import SimulatedBoothLight
 from surfacedisplay.errors import InputError
+from surfacedisplay.lab.booth_light import SimulatedBoothLight
 from surfacedisplay.lighting.classify import (
     OFF,
     UNKNOWN,

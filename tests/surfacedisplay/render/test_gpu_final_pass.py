@@ -9,8 +9,7 @@ from tolerances import CODE_TOLERANCE, SAME_CODE_FRACTION, SAME_GAMUT_FRACTION
 
 from surfacedisplay.app.reference_frame import frame_final_pass
 from surfacedisplay.render.gpu.final import final_pass_inputs
-from surfacedisplay.render.scene import RenderSettings
-from surfacedisplay.render.scene import load_scene
+from surfacedisplay.render.scene import RenderSettings, load_scene
 
 pytestmark = pytest.mark.gl
 

@@ -17,8 +17,7 @@ from surfacedisplay.render.gpu import source as glsl
 from surfacedisplay.render.gpu.constants import SHADER_CONSTANTS
 from surfacedisplay.render.gpu.program import FullscreenPass
 from surfacedisplay.render.gpu.texel_grid import texel_of_pixel
-from surfacedisplay.render.scene import RenderSettings
-from surfacedisplay.render.scene import load_scene
+from surfacedisplay.render.scene import RenderSettings, load_scene
 from surfacedisplay.spectral import DEFAULT_CHANNELS
 
 pytestmark = pytest.mark.gl
