@@ -41,6 +41,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any, Generic, Protocol, TypeVar
 
+import serial
+
 from surfacedisplay.errors import DeviceError
 
 T = TypeVar("T")
@@ -333,8 +335,6 @@ class SerialTransport:
         self._serial: Any = None
 
     def open(self) -> None:
-        import serial
-
         try:
             self._serial = serial.serial_for_url(
                 self.port, baudrate=self.baudrate, timeout=READ_TIMEOUT_S, write_timeout=1.0
@@ -349,8 +349,6 @@ class SerialTransport:
             close_quietly(port)
 
     def read(self, timeout_s: float) -> bytes:
-        import serial
-
         port = self._serial
         if port is None:
             raise DeviceError(f"serial port {self.port} is not open")
@@ -363,8 +361,6 @@ class SerialTransport:
             raise DeviceError(f"serial port {self.port} failed: {error}") from None
 
     def write(self, data: bytes) -> None:
-        import serial
-
         port = self._serial
         if port is None:
             raise DeviceError(f"serial port {self.port} is not open")

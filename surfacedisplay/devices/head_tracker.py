@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from surfacedisplay.devices.base import (
     Backoff,
@@ -67,8 +68,6 @@ def pack_pose(values: Sequence[float]) -> bytes:
 
 
 def _rotation_from_euler_deg(yaw_deg: float, pitch_deg: float, roll_deg: float) -> np.ndarray:
-    from scipy.spatial.transform import Rotation
-
     return Rotation.from_euler("YXZ", [yaw_deg, pitch_deg, roll_deg], degrees=True).as_matrix()
 
 
@@ -112,8 +111,6 @@ class TrackerTransform:
             raise InputError(f"{where}: give rotation_deg or matrix, not both")
         rotation = np.eye(3)
         if "rotation_deg" in config:
-            from scipy.spatial.transform import Rotation
-
             angles = _vector(config["rotation_deg"], 3, f"{where}.rotation_deg")
             rotation = Rotation.from_euler("xyz", angles, degrees=True).as_matrix()
         if "matrix" in config:

@@ -147,7 +147,7 @@ class HidKeypad:
             When hidapi is missing or the device cannot be opened.
         """
         try:
-            import hid
+            import hid  # noqa: PLC0415 - optional heavy dependency (hidapi)
         except ImportError as error:
             raise DeviceError(f"hidapi is not available: {error}") from None
         handle = hid.device()
@@ -167,7 +167,7 @@ class HidKeypad:
     def enumerate() -> list[dict[str, Any]]:
         """hidapi's descriptions of the attached keyboards and keypads (usage page 1, usage 6)."""
         try:
-            import hid
+            import hid  # noqa: PLC0415 - optional heavy dependency (hidapi)
         except ImportError:
             return []
         return [d for d in hid.enumerate() if d.get("usage_page") == 0x01 and d.get("usage") == 0x06]

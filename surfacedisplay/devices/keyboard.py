@@ -56,7 +56,7 @@ class GlfwKeyboard:
 
     def __init__(self, window: Any, glfw_module: Any | None = None, name: str = "keyboard") -> None:
         if glfw_module is None:
-            import glfw as glfw_module  # noqa: PLC0415 - lazy: glfw loads a shared library
+            import glfw as glfw_module  # noqa: PLC0415 - optional heavy dependency (glfw)
         self._glfw = glfw_module
         self._window = window
         self.name = name

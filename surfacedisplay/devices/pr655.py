@@ -36,6 +36,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import serial
 
 from surfacedisplay.devices.base import close_quietly
 from surfacedisplay.errors import DeviceError
@@ -241,8 +242,6 @@ class PR655:
         DeviceError
             When the port cannot be opened or the instrument does not answer.
         """
-        import serial
-
         self._close_port()
         try:
             self._serial = serial.serial_for_url(
@@ -403,8 +402,6 @@ class PR655:
             return fields
 
     def _flush(self) -> None:
-        import serial
-
         self._buffer.clear()
         port = self._require_port()
         try:
@@ -413,8 +410,6 @@ class PR655:
             self._lost(error, "flush")
 
     def _write(self, data: bytes) -> None:
-        import serial
-
         port = self._require_port()
         try:
             port.write(data)
@@ -424,8 +419,6 @@ class PR655:
 
     def _read_line(self, deadline: float, command: str) -> bytes:
         """One line without its CR LF; raises DeviceError on timeout or a lost port."""
-        import serial
-
         port = self._require_port()
         while True:
             end = self._buffer.find(b"\n")

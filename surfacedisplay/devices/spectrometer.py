@@ -66,6 +66,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
+from scipy.stats import binned_statistic
 
 from surfacedisplay.devices.base import (
     Backoff,
@@ -82,9 +83,11 @@ from surfacedisplay.devices.base import (
     split_checked_line,
     with_wrong_checksum,
 )
+from surfacedisplay.devices.pr655 import PR655, PR655Error, WeakLightError
 from surfacedisplay.devices.twin import SerialTwin
 from surfacedisplay.errors import DeviceError, InputError
 from surfacedisplay.spectral.grid import WAVELENGTH_STEP_NM as GRID_STEP_NM
+from surfacedisplay.spectral.grid import WAVELENGTHS, GridResampler, as_spectrum
 
 #: The booth spectrometer's sample rate (ImpastoR: 5 Hz).
 RATE_HZ = 5.0
@@ -163,8 +166,6 @@ def resample_to_grid(wavelengths_nm: np.ndarray, values: np.ndarray, resampler: 
         When the sampling is not increasing, does not overlap the grid, or the
         values are not finite.
     """
-    from surfacedisplay.spectral import WAVELENGTHS, as_spectrum
-
     wl = np.asarray(wavelengths_nm, dtype=float)
     v = np.asarray(values, dtype=float)
     if wl.ndim != 1 or wl.shape != v.shape or wl.size < 2:
@@ -178,8 +179,6 @@ def resample_to_grid(wavelengths_nm: np.ndarray, values: np.ndarray, resampler: 
         raise InputError(f"spectrometer: sampling {wl[0]:.1f}-{wl[-1]:.1f} nm misses 380-780 nm")
     v = np.clip(v, 0.0, None)
     if float(np.median(np.diff(wl))) < step:
-        from scipy.stats import binned_statistic
-
         edges = np.append(WAVELENGTHS - step / 2, WAVELENGTHS[-1] + step / 2)
         means, _, _ = binned_statistic(wl, v, statistic="mean", bins=edges)
         filled = np.isfinite(means)
@@ -216,8 +215,6 @@ class _SpectrumDriver(ThreadedDriver[BoothSpectrum]):
 
     def _resampler_for(self, wavelengths_nm: np.ndarray) -> Any:
         """The resampler of this sampling (rebuilt when the instrument's sampling changes); None where none is used or it cannot be built."""
-        from surfacedisplay.spectral import GridResampler
-
         wl = np.asarray(wavelengths_nm, dtype=float)
         if wl.ndim != 1 or wl.size < 2 or not float(np.median(np.diff(wl))) >= GRID_STEP_NM:
             return None  # finer than the grid: binned, not interpolated (resample_to_grid)
@@ -461,7 +458,7 @@ class _PolledSpectrumDriver(_SpectrumDriver):
 
 def _open_seabreeze(serial_number: str | None) -> Any:
     try:
-        from seabreeze.spectrometers import Spectrometer
+        from seabreeze.spectrometers import Spectrometer  # noqa: PLC0415 - optional heavy dependency (seabreeze)
     except ImportError:
         raise DeviceError(
             "Ocean Optics driver needs python-seabreeze: pip install 'surfacedisplay[seabreeze]'"
@@ -601,8 +598,6 @@ class SeabreezeTwin:
         dark_noise_counts: float = 8.0,
         seed: int = 0,
     ) -> None:
-        from surfacedisplay.spectral import WAVELENGTHS
-
         self.light = light
         self.pixel_wavelengths_nm = np.linspace(340.0, 1020.0, 2048)
         self.counts_per_radiance_s = float(counts_per_radiance_s)
@@ -712,14 +707,10 @@ class PR655Spectrometer(_PolledSpectrumDriver):
         return f"PR-655 {self.port}"
 
     def _open_transport(self) -> None:
-        from surfacedisplay.devices.pr655 import PR655
-
         self._device = PR655(self.port, **self.pr655_options).open()
         self._next_t = time.perf_counter()
 
     def _read_frames(self, timeout_s: float) -> tuple[list[Any], int]:
-        from surfacedisplay.devices.pr655 import PR655Error, WeakLightError
-
         instrument = self._device
         if instrument is None:
             raise DeviceError(f"PR-655 {self.port}: not open")

@@ -31,6 +31,8 @@ import threading
 import time
 from typing import Any
 
+import serial
+
 from surfacedisplay.devices.base import StoppableThread, close_quietly
 from surfacedisplay.devices.key_event import KeyEvent
 from surfacedisplay.devices.pty import PtyPort
@@ -98,8 +100,6 @@ class XidPad:
         self._open()
 
     def _open(self) -> None:
-        import serial
-
         try:
             self._serial = serial.Serial(self.path, BAUD_RATE, timeout=0, write_timeout=self.timeout_s)
         except (serial.SerialException, OSError) as error:
@@ -117,8 +117,6 @@ class XidPad:
         self.connected = True
 
     def _query(self, command: bytes, length: int) -> bytes:
-        import serial
-
         try:
             self._serial.reset_input_buffer()
             self._serial.write(command)
@@ -159,8 +157,6 @@ class XidPad:
 
     def reset_timer(self) -> None:
         """Reset the pad's reaction-time timer (``e5``): device times count from now."""
-        import serial
-
         if not self.connected:
             return
         try:
@@ -170,8 +166,6 @@ class XidPad:
 
     def poll(self, timeout_s: float = 0.0) -> KeyEvent | None:
         """The next key event, waiting at most ``timeout_s`` (None on timeout or while unplugged)."""
-        import serial
-
         deadline = time.perf_counter() + max(0.0, timeout_s)
         while True:
             event = self._from_buffer()

@@ -23,6 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import lsq_linear
 
 from surfacedisplay.errors import InputError
 
@@ -230,8 +231,6 @@ class FalloffModel:
         -------
         FalloffModel
         """
-        from scipy.optimize import lsq_linear
-
         theta = np.ravel(np.asarray(theta_rad, dtype=float))
         design = quadric_design(theta, np.ravel(phi_rad))
         values = np.ravel(np.asarray(relative_luminance, dtype=float))

@@ -37,6 +37,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.interpolate import PchipInterpolator
+from scipy.optimize import minimize
 
 from surfacedisplay.display.angular import AngularQuadric, FalloffModel
 from surfacedisplay.display.error_stats import ErrorStats
@@ -45,6 +47,7 @@ from surfacedisplay.display.lut import COUNT_MAX, lut_from_samples
 from surfacedisplay.display.measurements import RAMP_GROUPS, Measurement, MeasurementSet
 from surfacedisplay.display.model import DisplayModel
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.colorimetry import delta_e00
 
 
 @dataclass(frozen=True)
@@ -102,8 +105,6 @@ class CharacterizationReport:
 
 
 def _delta_e(test: np.ndarray, reference: np.ndarray, white: np.ndarray) -> np.ndarray:
-    from surfacedisplay.spectral import delta_e00
-
     return np.asarray(delta_e00(test, reference, white), dtype=float)
 
 
@@ -135,8 +136,6 @@ class _Ramps:
 
     def luts_at(self, matrix: np.ndarray, black: np.ndarray, counts: np.ndarray) -> np.ndarray:
         """Scalars at (N, 3) counts from LUTs rebuilt for (M, K)."""
-        from scipy.interpolate import PchipInterpolator
-
         inverse = np.linalg.inv(matrix)
         out = np.empty_like(counts, dtype=float)
         for channel in range(3):
@@ -184,8 +183,6 @@ def characterize(
     -------
     (DisplayModel, CharacterizationReport)
     """
-    from scipy.optimize import minimize
-
     white = _mean_xyz(data.select("white", on_axis=True), "on-axis white")
     black_measured = _mean_xyz(data.select("black", on_axis=True), "on-axis black")
     ramps = _Ramps(data)

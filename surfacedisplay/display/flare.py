@@ -57,6 +57,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.integrate import quad
 
 from surfacedisplay.errors import InputError
 
@@ -104,8 +105,6 @@ class ScreenReflectance:
     @property
     def lobe_solid_angle_sr(self) -> float:
         """∫ g dω over the cone (scipy quadrature)."""
-        from scipy.integrate import quad
-
         value, _ = quad(lambda d: float(self.lobe(d)) * math.sin(d), 0.0, self.specular_cutoff_rad)
         return 2.0 * math.pi * value
 

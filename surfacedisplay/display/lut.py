@@ -16,6 +16,8 @@ measurable scalar, so that every scalar has exactly one count.
 from __future__ import annotations
 
 import numpy as np
+from scipy.interpolate import PchipInterpolator
+from scipy.optimize import isotonic_regression
 
 from surfacedisplay.errors import InputError
 
@@ -53,8 +55,6 @@ def lut_from_samples(counts: np.ndarray, scalars: np.ndarray, size: int = LUT_SI
     numpy.ndarray
         (size,) scalars at counts 0..size-1.
     """
-    from scipy.interpolate import PchipInterpolator
-
     counts = np.ravel(np.asarray(counts, dtype=float))
     scalars = np.ravel(np.asarray(scalars, dtype=float))
     if counts.shape != scalars.shape:
@@ -82,8 +82,6 @@ def monotone_lut(lut: np.ndarray) -> np.ndarray:
     numpy.ndarray
         (N,) isotonic least-squares fit of ``lut`` plus ``STRICT_STEP`` per entry.
     """
-    from scipy.optimize import isotonic_regression
-
     lut = np.asarray(lut, dtype=float)
     fitted = isotonic_regression(lut, increasing=True).x
     return fitted + STRICT_STEP * np.arange(lut.size)

@@ -25,8 +25,8 @@ class PatchWindow:
     """
 
     def __init__(self, monitor_index: int = 0, bits: int = 10) -> None:
-        import glfw
-        import moderngl
+        import glfw  # noqa: PLC0415 - optional heavy dependency (glfw)
+        import moderngl  # noqa: PLC0415 - optional heavy dependency (moderngl)
 
         if not glfw.init():
             raise DeviceError("patch window: glfw cannot initialise (no display?)")

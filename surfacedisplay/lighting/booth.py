@@ -34,6 +34,7 @@ from surfacedisplay.config.arrays import read_npy, read_npz
 from surfacedisplay.config.limits import MAX_LIGHT_IMAGE_BYTES
 from surfacedisplay.errors import InputError
 from surfacedisplay.geometry.rayplane import LightPlane
+from surfacedisplay.spectral import datasets
 
 #: Names of the booth's sources.
 SOURCE_NAMES = ("A", "D50", "D65", "off")
@@ -335,8 +336,6 @@ class LightBooth:
         -------
         LightBooth
         """
-        from surfacedisplay.spectral import datasets
-
         l_a, l_b = panel_size_m
         for name, value in (("width_m", width_m), ("height_m", height_m), ("depth_m", depth_m), ("panel_drop_m", panel_drop_m)):
             if not (np.isfinite(value) and value >= 0 and (value > 0 or name == "panel_drop_m")):

@@ -72,8 +72,10 @@ from surfacedisplay.config.errors import ConfigError
 from surfacedisplay.config.limits import MAX_TABLE_BYTES
 from surfacedisplay.config.reader import read_text
 from surfacedisplay.errors import InputError
+from surfacedisplay.lighting.booth import LightBooth
 from surfacedisplay.spectral.chromaticity import xyz_to_uv
-from surfacedisplay.spectral.colorimetry import illuminant_xyz
+from surfacedisplay.spectral.colorimetry import illuminant_xyz, luminance_cd_m2
+from surfacedisplay.spectral.grid import WAVELENGTHS, as_spectrum
 
 #: The dark booth.
 OFF = "off"
@@ -190,9 +192,6 @@ def booth_sensor_spectra(booth: Any = None) -> dict[str, np.ndarray]:
     dict
         Source name to (81,) spectral radiance, ``off`` and dark sources left out.
     """
-    from surfacedisplay.lighting.booth import LightBooth
-    from surfacedisplay.spectral import luminance_cd_m2
-
     booth = LightBooth.default() if booth is None else booth
     spectra = {}
     for name, source in booth.sources.items():
@@ -214,8 +213,6 @@ def save_reference_spectra(path: str | Path, spectra: Mapping[str, np.ndarray]) 
     spectra
         Source name to (81,) spectrum.
     """
-    from surfacedisplay.spectral import WAVELENGTHS, as_spectrum
-
     names = list(spectra)
     for name in names:
         if not name or "," in name or name in (OFF, UNKNOWN):
@@ -241,8 +238,6 @@ def load_reference_spectra(path: str | Path) -> dict[str, np.ndarray]:
     ConfigError
         One line naming the file (and line) when it is missing or malformed.
     """
-    from surfacedisplay.spectral import as_spectrum
-
     shown = str(path)
     text = read_text(path, MAX_TABLE_BYTES, encoding="ascii")
     numbered = [(number, line) for number, line in enumerate(text.splitlines(), start=1) if line.strip()]
@@ -292,8 +287,6 @@ class SourceClassifier:
         thresholds: Thresholds | None = None,
         reference_luminance: float | None = None,
     ) -> None:
-        from surfacedisplay.spectral import as_spectrum, luminance_cd_m2
-
         if not references:
             raise InputError("source classifier: no reference spectra")
         for reserved in (OFF, UNKNOWN):
@@ -324,8 +317,6 @@ class SourceClassifier:
 
     def features(self, spectrum: np.ndarray) -> Features:
         """Measure the features of one spectrum."""
-        from surfacedisplay.spectral import as_spectrum, luminance_cd_m2
-
         s = as_spectrum(spectrum, name="booth spectrum")
         luminance = float(luminance_cd_m2(s))
         relative = luminance / self.reference_luminance

@@ -148,7 +148,8 @@ def horizon_map(height_m: np.ndarray, texel_size_m: tuple[float, float], sectors
     dx, dy = (float(v) for v in texel_size_m)
     if not (dx > 0 and dy > 0):
         raise InputError(f"texel size must be positive, got {texel_size_m}")
-    from surfacedisplay.materials._horizon_kernel import sweep_sector
+    # The numba kernel module is imported by its one caller, here: it compiles on first use.
+    from surfacedisplay.materials._horizon_kernel import sweep_sector  # noqa: PLC0415 - optional heavy dependency (numba)
 
     angles = np.empty((sectors,) + height.shape)
     for k in range(sectors):

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.grid import as_spectrum
 
 if TYPE_CHECKING:  # pragma: no cover
     from surfacedisplay.spectral import ChannelBasis
@@ -82,8 +83,6 @@ class SpectralMap:
     weights: np.ndarray
 
     def __post_init__(self) -> None:
-        from surfacedisplay.spectral import as_spectrum
-
         spectra = np.array(as_spectrum(self.spectra, name="SpectralMap.spectra"), dtype=float)
         if spectra.ndim == 1:
             spectra = spectra[None]

@@ -42,6 +42,7 @@ import numpy as np
 
 from surfacedisplay.errors import InputError
 from surfacedisplay.render.scene import Scene
+from surfacedisplay.spectral.colorimetry import illuminant_xyz, spectral_xyz
 
 #: Sub-texel grid size above which a pixel's lobe is integrated in half-vector space.
 NARROW_SUBDIVISION = 64
@@ -83,8 +84,6 @@ def spectral_factors(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
         (H, W, 3) each: ``XYZ(R · S) / Y(S)``, i.e. the XYZ a unit luminance
         of the source reflects.
     """
-    from surfacedisplay.spectral import illuminant_xyz, spectral_xyz
-
     maps = scene.surface
     if maps.rho_d_spectral is None:
         raise InputError("brute-force rendering needs the surface's spectra (MaterialMaps.rho_d_spectral)")
@@ -115,7 +114,8 @@ def render_components(scene: Scene) -> BruteComponents:
     BruteComponents
         Illuminance, specular terms and XYZ per texel.
     """
-    from surfacedisplay.render._brute_kernel import integrate, integrate_specular_lobe
+    # The numba kernel module is imported by its one caller, here: it compiles on first use.
+    from surfacedisplay.render._brute_kernel import integrate, integrate_specular_lobe  # noqa: PLC0415 - optional heavy dependency (numba)
 
     h, w = scene.shape
     count = h * w

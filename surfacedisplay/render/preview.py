@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import colour
 import numpy as np
 
 
@@ -22,8 +23,6 @@ def preview_srgb(xyz: np.ndarray, white_y_cd_m2: float) -> np.ndarray:
     numpy.ndarray
         (H, W, 3) uint8.
     """
-    import colour
-
     scale = 1.0 / white_y_cd_m2 if white_y_cd_m2 > 0 else 0.0
     rgb = colour.XYZ_to_sRGB(np.asarray(xyz, dtype=float) * scale)
     return np.round(np.clip(rgb, 0.0, 1.0) * 255.0).astype(np.uint8)
@@ -48,7 +47,7 @@ def write_preview(path: str | Path, xyz: np.ndarray, spectrum: np.ndarray, illum
     float
         The white luminance used, cd/m².
     """
-    from PIL import Image
+    from PIL import Image  # noqa: PLC0415 - optional heavy dependency (PIL), only the PNG path needs it
 
     white_y = illuminance_lx / np.pi if illuminance_lx > 0 else 0.0
     Image.fromarray(preview_srgb(xyz, white_y)).save(Path(path))

@@ -9,9 +9,11 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.ndimage import gaussian_filter
 
 from surfacedisplay.errors import InputError
 from surfacedisplay.materials import MaterialMaps, SpectralMap
+from surfacedisplay.spectral import datasets
 
 if TYPE_CHECKING:  # pragma: no cover
     from surfacedisplay.spectral import ChannelBasis
@@ -51,8 +53,6 @@ def colorchecker(
     MaterialMaps
         ρ_s = 0, α = 1, flat.
     """
-    from surfacedisplay.spectral import datasets
-
     w, h = _check_pixels(pixels)
     _, spectra = datasets.reflectances(chart)
     if spectra.shape[0] < 24:
@@ -126,8 +126,6 @@ def brush_strokes(pixels: tuple[int, int], size_m: tuple[float, float], strokes:
     top : numpy.ndarray
         (H, W) int index of the visible stroke (-1 for bare canvas).
     """
-    from scipy.ndimage import gaussian_filter
-
     w, h = _check_pixels(pixels)
     rng = np.random.default_rng(seed)
     x = (np.arange(w) + 0.5) * size_m[0] / w
@@ -190,10 +188,6 @@ def impasto(
     -------
     MaterialMaps
     """
-    from scipy.ndimage import gaussian_filter
-
-    from surfacedisplay.spectral import datasets
-
     w, h = _check_pixels(pixels)
     height, top = brush_strokes((w, h), size_m, strokes, relief_m, seed)
     rng = np.random.default_rng(seed + 1)

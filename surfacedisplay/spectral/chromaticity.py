@@ -19,6 +19,7 @@ by it.
 
 from __future__ import annotations
 
+import colour
 import numpy as np
 
 from surfacedisplay.errors import InputError
@@ -37,8 +38,6 @@ def xyz_to_uv(xyz: np.ndarray) -> np.ndarray:
     >>> xyz_to_uv(np.array([0.9505, 1.0, 1.089])).round(4).tolist()
     [0.1978, 0.4683]
     """
-    import colour  # colour-science is slow to import; every spectral module imports it where it is used
-
     return np.asarray(colour.xy_to_Luv_uv(colour.XYZ_to_xy(np.asarray(xyz, dtype=float))), dtype=float)
 
 
@@ -50,8 +49,6 @@ def uv_to_xyz(uv: np.ndarray, luminance_factor: np.ndarray | float) -> np.ndarra
     >>> uv_to_xyz(xyz_to_uv(np.array([0.9505, 1.0, 1.089])), 1.0).round(4).tolist()
     [0.9505, 1.0, 1.089]
     """
-    import colour  # see xyz_to_uv
-
     uv = np.asarray(uv, dtype=float)
     xy = np.asarray(colour.Luv_uv_to_xy(uv), dtype=float)
     y = np.broadcast_to(np.asarray(luminance_factor, dtype=float), uv.shape[:-1])

@@ -12,6 +12,7 @@ a stated reference white.
 
 from __future__ import annotations
 
+import colour
 import numpy as np
 
 from surfacedisplay.spectral.datasets import cmfs
@@ -65,8 +66,6 @@ def xyz_to_lab(xyz: np.ndarray, white_xyz: np.ndarray) -> np.ndarray:
     numpy.ndarray
         (..., 3) L*, a*, b*.
     """
-    import colour
-
     xyz = np.asarray(xyz, dtype=float)
     white = np.broadcast_to(np.asarray(white_xyz, dtype=float), xyz.shape)
     white_y = white[..., 1:2]
@@ -89,8 +88,6 @@ def delta_e00(xyz_test: np.ndarray, xyz_reference: np.ndarray, white_xyz: np.nda
     numpy.ndarray
         (...) ΔE00 (colour-science ``delta_E(method="CIE 2000")``).
     """
-    import colour
-
     return colour.delta_E(
         xyz_to_lab(xyz_test, white_xyz), xyz_to_lab(xyz_reference, white_xyz), method="CIE 2000"
     )

@@ -33,7 +33,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from functools import cache, lru_cache
 
+import colour
 import numpy as np
+from colour.characterisation import read_training_data_rawtoaces_v1
+from colour.quality.cfi2017 import load_TCS_CIE2017
+from colour.quality.datasets import SDS_TCS, SDS_VS
 
 from surfacedisplay.config.suggest import did_you_mean
 from surfacedisplay.errors import InputError
@@ -47,35 +51,25 @@ def _from_sds(sds) -> tuple[tuple[str, ...], np.ndarray]:
 
 
 def _ces99() -> tuple[tuple[str, ...], np.ndarray]:
-    from colour.quality.cfi2017 import load_TCS_CIE2017
-
     msds = load_TCS_CIE2017(spectral_shape())
     return tuple(str(label) for label in msds.labels), as_spectrum(msds, name="CIE 2017 CES 99")
 
 
 def _rawtoaces190() -> tuple[tuple[str, ...], np.ndarray]:
-    from colour.characterisation import read_training_data_rawtoaces_v1
-
     msds = read_training_data_rawtoaces_v1()
     return tuple(str(label) for label in msds.labels), as_spectrum(msds, name="rawtoaces 190")
 
 
 def _tcs() -> tuple[tuple[str, ...], np.ndarray]:
-    from colour.quality.datasets import SDS_TCS
-
     return _from_sds(SDS_TCS["CIE 1995"])
 
 
 def _vs() -> tuple[tuple[str, ...], np.ndarray]:
-    from colour.quality.datasets import SDS_VS
-
     return _from_sds(SDS_VS["NIST CQS 9.0"])
 
 
 def _colourchecker(name: str) -> Callable[[], tuple[tuple[str, ...], np.ndarray]]:
     def load() -> tuple[tuple[str, ...], np.ndarray]:
-        import colour
-
         return _from_sds(colour.SDS_COLOURCHECKERS[name])
 
     return load
@@ -124,8 +118,6 @@ def reflectances(name: str) -> tuple[tuple[str, ...], np.ndarray]:
 
 def illuminant_names() -> tuple[str, ...]:
     """Names accepted by :func:`illuminant`."""
-    import colour
-
     return tuple(colour.SDS_ILLUMINANTS) + tuple(
         name for name in colour.SDS_LIGHT_SOURCES if name not in colour.SDS_ILLUMINANTS
     )
@@ -133,8 +125,6 @@ def illuminant_names() -> tuple[str, ...]:
 
 @cache
 def _illuminant_cached(name: str) -> np.ndarray:
-    import colour
-
     if name in colour.SDS_ILLUMINANTS:
         sd = colour.SDS_ILLUMINANTS[name]
     elif name in colour.SDS_LIGHT_SOURCES:
@@ -165,8 +155,6 @@ def illuminant(name: str) -> np.ndarray:
 
 @lru_cache(maxsize=1)
 def _cmfs_cached() -> np.ndarray:
-    import colour
-
     cmfs = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"].copy().align(spectral_shape())
     values = np.asarray(cmfs.values, dtype=float)
     values.setflags(write=False)

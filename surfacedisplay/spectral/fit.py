@@ -46,9 +46,13 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+import colour
 import numpy as np
+from scipy.optimize import lsq_linear, nnls
+from tqdm import tqdm
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral import datasets
 from surfacedisplay.spectral.colorimetry import illuminant_xyz, spectral_xyz
 from surfacedisplay.spectral.grid import WAVELENGTHS, as_spectrum
 
@@ -89,8 +93,6 @@ def training_data(
     record : dict
         What went in (names, counts, exclusions) for the basis metadata.
     """
-    from surfacedisplay.spectral import datasets
-
     if any(name in datasets.COLORCHECKER_SETS for name in reflectance_sets) and exclude_charts:
         raise InputError("the ColorChecker charts are test data; leave them out of the training sets")
     reflectances = np.concatenate([datasets.reflectances(name)[1] for name in reflectance_sets], axis=0)
@@ -120,14 +122,10 @@ def bump_basis(n_knots: int) -> np.ndarray:
 
 
 def _lab(xyz: np.ndarray, white: np.ndarray) -> np.ndarray:
-    import colour
-
     return colour.XYZ_to_Lab(xyz / white[..., 1:2], colour.XYZ_to_xy(white / white[..., 1:2]))
 
 
 def _delta_e(xyz: np.ndarray, lab_true: np.ndarray, white: np.ndarray) -> np.ndarray:
-    import colour
-
     return colour.delta_E(_lab(xyz, white), lab_true, method="CIE 2000")
 
 
@@ -192,8 +190,6 @@ class _Problem:
 
     def _solve(self, design: np.ndarray, non_negative: bool, lower: np.ndarray | None = None) -> np.ndarray:
         """Weighted LS of design (L, N, 3, P) against the true XYZ; NNLS or lower bounds."""
-        from scipy.optimize import nnls
-
         weighted = np.einsum("lnij,lnjp->lnip", self.roots, design) * self.row_weight[..., None, None]
         target = self.target * self.row_weight[..., None]
         a = weighted.reshape(-1, design.shape[-1])
@@ -201,8 +197,6 @@ class _Problem:
         if non_negative:
             return nnls(a, y, maxiter=50 * a.shape[1])[0]
         if lower is not None:
-            from scipy.optimize import lsq_linear
-
             return lsq_linear(a, y, bounds=(lower, np.inf), method="bvls").x
         return np.linalg.lstsq(a, y, rcond=None)[0]
 
@@ -242,8 +236,6 @@ class _Problem:
         return a_f, a_g, M
 
     def initial(self, seed):
-        from scipy.optimize import nnls
-
         rng = np.random.default_rng(seed)
         C = self.C
         spacing = 280.0 / max(C, 2)
@@ -335,8 +327,6 @@ def fit_channel_functions(
         The functions, the matrix and the metadata: settings, seed, fit
         seconds, final mean/max ΔE00 on the training pairs.
     """
-    from tqdm import tqdm
-
     if int(channels) != channels or channels < 1:
         raise InputError(f"channels must be a positive integer, got {channels!r}")
     if sweeps < 0 or n_knots < 2:

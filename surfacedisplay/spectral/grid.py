@@ -12,6 +12,7 @@ from __future__ import annotations
 import warnings
 from typing import Any
 
+import colour
 import numpy as np
 
 from surfacedisplay.errors import InputError
@@ -37,8 +38,6 @@ def spectral_shape():
     colour.SpectralShape
         380--780 nm, 5 nm.
     """
-    import colour
-
     return colour.SpectralShape(WAVELENGTH_START_NM, WAVELENGTH_END_NM, WAVELENGTH_STEP_NM)
 
 
@@ -82,8 +81,6 @@ def as_spectrum(values: Any, wavelengths: Any = None, *, name: str = "spectrum")
         For empty, NaN/Inf or negative input, mismatched lengths, or an
         unsorted wavelength axis.
     """
-    import colour
-
     if isinstance(values, colour.MultiSpectralDistributions):
         aligned = values.copy().align(spectral_shape(), extrapolator_kwargs={"method": "Constant"})
         return _clip_interpolation(_check_values(np.asarray(values.values, float), name), aligned.values.T)
@@ -156,8 +153,6 @@ class GridResampler:
     """
 
     def __init__(self, wavelengths: Any, *, name: str = "spectrum") -> None:
-        import colour
-
         grid = np.asarray(wavelengths, dtype=float)
         if grid.ndim != 1 or grid.size < 2 or np.any(np.diff(grid) <= 0) or not np.all(np.isfinite(grid)):
             raise InputError(f"{name}: wavelengths must be finite and strictly increasing")

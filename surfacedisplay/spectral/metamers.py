@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import minimize
 
 from surfacedisplay.spectral.colorimetry import delta_e00, illuminant_xyz, spectral_xyz
 from surfacedisplay.spectral.datasets import cmfs, illuminant
@@ -61,8 +62,6 @@ def metamer_pair(
     -------
     MetamerPair
     """
-    from scipy.optimize import minimize
-
     first = np.broadcast_to(np.asarray(base_reflectance, dtype=float), WAVELENGTHS.shape).copy()
     centres = np.linspace(400.0, 700.0, n_bumps)
     width = centres[1] - centres[0]

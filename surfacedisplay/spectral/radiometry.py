@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+import colour
 import numpy as np
 
 from surfacedisplay.errors import InputError
@@ -19,8 +20,6 @@ from surfacedisplay.errors import InputError
 
 @lru_cache(maxsize=8)
 def _cmfs_for(start_nm: float, end_nm: float):
-    import colour
-
     shape = colour.SpectralShape(start_nm, end_nm, 1.0)
     return shape, colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"].copy().align(shape)
 
@@ -40,8 +39,6 @@ def radiance_to_xyz(wavelengths_nm: np.ndarray, radiance: np.ndarray) -> np.ndar
     numpy.ndarray
         (3,) or (N, 3).
     """
-    import colour
-
     wavelengths_nm = np.asarray(wavelengths_nm, dtype=float)
     radiance = np.asarray(radiance, dtype=float)
     if wavelengths_nm.ndim != 1 or wavelengths_nm.size < 2 or radiance.shape[-1] != wavelengths_nm.size:

@@ -25,7 +25,7 @@ def create_headless_context():
     DeviceError
         When no such context can be made.
     """
-    import moderngl
+    import moderngl  # noqa: PLC0415 - optional heavy dependency (moderngl)
 
     try:
         return moderngl.create_standalone_context(backend="egl", require=REQUIRED_GL)

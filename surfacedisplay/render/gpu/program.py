@@ -83,7 +83,7 @@ class FullscreenPass:
         *,
         label: str | None = None,
     ) -> None:
-        import moderngl  # optional heavy dependency: only a GL pass needs it
+        import moderngl  # noqa: PLC0415 - optional heavy dependency (moderngl): only a GL pass needs it
 
         self.entry = entry
         self.label = label or entry

@@ -328,7 +328,7 @@ def build_program(ctx, vertex_source: str, fragment_source: str, label: str):
     -------
     moderngl.Program
     """
-    import moderngl
+    import moderngl  # noqa: PLC0415 - optional heavy dependency (moderngl)
 
     try:
         return ctx.program(vertex_shader=vertex_source, fragment_shader=fragment_source)

@@ -33,7 +33,7 @@ def check_map_dtype(dtype: str) -> str:
 
 def nearest_sampling(texture) -> None:
     """Sample a texture at its texels only (NEAREST filtering, no wrap-around); every pass reads with ``texelFetch``."""
-    import moderngl  # optional heavy dependency: only an upload needs it
+    import moderngl  # noqa: PLC0415 - optional heavy dependency (moderngl): only an upload needs it
 
     texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
     texture.repeat_x = False
