@@ -77,7 +77,8 @@ class Str(Spec):
             raise where.error("must not be empty" if self.min_length == 1 else
                               f"string shorter than {self.min_length} characters")
         if self.enum is not None and value not in self.enum:
-            raise where.error(f"unknown value {value!r}{did_you_mean(value, self.enum)}; expected one of {', '.join(self.enum)}")
+            raise where.error(f"unknown value {value!r}{did_you_mean(value, self.enum)}; "
+                              f"expected one of {', '.join(self.enum)}")
         if self.pattern is not None and not re.fullmatch(self.pattern, value):
             raise where.error(f"{value!r} does not match {self.pattern}")
         return value

@@ -79,6 +79,11 @@ def close_quietly(resource: Any) -> None:
         pass
 
 
+def _describe_failure(error: BaseException) -> str:
+    """What a reader thread records of a failure: the message of a device or OS error, else its type too."""
+    return str(error) if isinstance(error, (DeviceError, OSError)) else f"{type(error).__name__}: {error}"
+
+
 class StoppableThread:
     """One daemon thread running ``target`` until :meth:`stop` asks it to end.
 
@@ -132,7 +137,7 @@ class StoppableThread:
         return True
 
 
-class DropReason(str, enum.Enum):
+class DropReason(enum.StrEnum):
     """Why a frame was dropped; each reason has its own counter."""
 
     GARBAGE = "garbage"
@@ -996,7 +1001,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
                 failures += 1
                 with self._lock:
                     self._open_failures += 1
-                self.last_error = str(error) if isinstance(error, (DeviceError, OSError)) else f"{type(error).__name__}: {error}"
+                self.last_error = _describe_failure(error)
                 self._reader.stopping.wait(self.backoff.delay_s(failures))
                 continue
             failures = 0
@@ -1012,7 +1017,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
                     for frame in frames:
                         self._handle(frame, arrival_ns)
             except Exception as error:  # noqa: BLE001 - the reader thread must survive any device failure
-                self.last_error = str(error) if isinstance(error, (DeviceError, OSError)) else f"{type(error).__name__}: {error}"
+                self.last_error = _describe_failure(error)
                 with self._lock:
                     self._disconnects += 1
                 if self.raw_log is not None:

@@ -295,7 +295,11 @@ class OpenTrackTwin(UdpTwin):
     """
 
     def __init__(
-        self, target: tuple[str, int], path: HeadPath | Callable[[float], Sequence[float]] | None = None, *, rate_hz: float = 250.0
+        self,
+        target: tuple[str, int],
+        path: HeadPath | Callable[[float], Sequence[float]] | None = None,
+        *,
+        rate_hz: float = 250.0,
     ) -> None:
         super().__init__("opentrack", 1.0 / rate_hz, target)
         self._path_lock = threading.Lock()

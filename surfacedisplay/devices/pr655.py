@@ -382,7 +382,8 @@ class PR655:
                     return
                 self.garbage_lines += 1
         raise DeviceError(
-            f"PR-655 on {self.port}: no {REMOTE_MODE_REPLY.decode()!r} answer to PHOTO after {self.handshake_tries} tries"
+            f"PR-655 on {self.port}: no {REMOTE_MODE_REPLY.decode()!r} answer to PHOTO "
+            f"after {self.handshake_tries} tries"
         )
 
     def _command(self, command: str, timeout_s: float) -> list[str]:

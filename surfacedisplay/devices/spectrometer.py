@@ -201,7 +201,8 @@ def format_spc_line(
     """One ``$SPC`` line of the serial protocol."""
     numbers = ",".join(f"{float(v):.6g}" for v in values)
     return checked_line(
-        f"SPC,{int(seq) % SEQ_MODULUS},{int(t_ms)},{int(integration_us)},{first_nm:g},{step_nm:g},{len(values)},{numbers}"
+        f"SPC,{int(seq) % SEQ_MODULUS},{int(t_ms)},{int(integration_us)},"
+        f"{first_nm:g},{step_nm:g},{len(values)},{numbers}"
     )
 
 
@@ -214,7 +215,10 @@ class _SpectrumDriver(ThreadedDriver[BoothSpectrum]):
         self._resampler: Any = None
 
     def _resampler_for(self, wavelengths_nm: np.ndarray) -> Any:
-        """The resampler of this sampling (rebuilt when the instrument's sampling changes); None where none is used or it cannot be built."""
+        """The resampler of this sampling (rebuilt when the instrument's sampling changes).
+
+        None where none is used or it cannot be built.
+        """
         wl = np.asarray(wavelengths_nm, dtype=float)
         if wl.ndim != 1 or wl.size < 2 or not float(np.median(np.diff(wl))) >= GRID_STEP_NM:
             return None  # finer than the grid: binned, not interpolated (resample_to_grid)
@@ -513,7 +517,8 @@ class OceanOpticsSpectrometer(_PolledSpectrumDriver):
                          raw_log=raw_log)
         if not 0 < integration_time_s <= period_s:
             raise DeviceError(
-                f"Ocean Optics: integration time {integration_time_s} s must be positive and fit in the period {period_s} s"
+                f"Ocean Optics: integration time {integration_time_s} s must be positive "
+                f"and fit in the period {period_s} s"
             )
         self.serial_number = serial_number
         self.integration_time_s = float(integration_time_s)

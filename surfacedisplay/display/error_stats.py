@@ -46,4 +46,5 @@ class ErrorStats:
         def clean(value: float) -> float | None:
             return None if np.isnan(value) else round(value, 4)
 
-        return {"n": self.n, "mean": clean(self.mean), "std": clean(self.std), "p90": clean(self.p90), "max": clean(self.max)}
+        return {"n": self.n, "mean": clean(self.mean), "std": clean(self.std), "p90": clean(self.p90),
+                "max": clean(self.max)}

@@ -215,7 +215,8 @@ def predicted_flare_xyz(
     """Screen flare in XYZ per pixel; the lights' ``colour`` must be XYZ / Y (K = 3)."""
     if lights.n_components != 3:
         raise InputError(f"final pass: flare lights need XYZ colours (K = 3), got K = {lights.n_components}")
-    return screen_flare(points_m, screen_normal, eye_m, lights, luminance_at=luminance_at, reflectance=reflectance).total
+    flare = screen_flare(points_m, screen_normal, eye_m, lights, luminance_at=luminance_at, reflectance=reflectance)
+    return flare.total
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,7 @@ from surfacedisplay.errors import InputError
 GAMUT_TOLERANCE = 1e-7
 
 
-class GamutPolicy(str, enum.Enum):
+class GamutPolicy(enum.StrEnum):
     """How out-of-gamut colours are brought into the gamut."""
 
     CLIP = "clip"

@@ -98,9 +98,9 @@ class LightPlane:
             if not (np.isfinite(value) and value > 0):
                 raise InputError(f"light plane {name} must be a positive length in metres, got {value}")
             object.__setattr__(self, name, value)
-        for name, value in (("origin_tl_m", origin), ("a_direction", a_dir), ("b_direction", b_dir)):
-            value.setflags(write=False)
-            object.__setattr__(self, name, value)
+        for name, vector in (("origin_tl_m", origin), ("a_direction", a_dir), ("b_direction", b_dir)):
+            vector.setflags(write=False)
+            object.__setattr__(self, name, vector)
 
     @cached_property
     def normal(self) -> np.ndarray:

@@ -91,7 +91,9 @@ def _panel_frame(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return _smooth_window(a, 0.02)[None, :] * _smooth_window(b, 0.02)[:, None]
 
 
-def fluorescent_image(shape: tuple[int, int], tube_b: tuple[float, ...], length_b_m: float, blur_m: float = 0.03) -> np.ndarray:
+def fluorescent_image(
+    shape: tuple[int, int], tube_b: tuple[float, ...], length_b_m: float, blur_m: float = 0.03
+) -> np.ndarray:
     """Relative luminance of fluorescent tubes behind a diffuser.
 
     Tubes run along A; the diffuser spreads each into a Gaussian band of
@@ -122,7 +124,12 @@ def fluorescent_image(shape: tuple[int, int], tube_b: tuple[float, ...], length_
     return across[:, None] * along[None, :] * _panel_frame(a, b)
 
 
-def bulb_image(shape: tuple[int, int], bulbs_ab: tuple[tuple[float, float], ...], size_m: tuple[float, float], radius_m: float = 0.025) -> np.ndarray:
+def bulb_image(
+    shape: tuple[int, int],
+    bulbs_ab: tuple[tuple[float, float], ...],
+    size_m: tuple[float, float],
+    radius_m: float = 0.025,
+) -> np.ndarray:
     """Relative luminance of frosted incandescent bulbs seen through the panel.
 
     Parameters
@@ -337,12 +344,14 @@ class LightBooth:
         LightBooth
         """
         l_a, l_b = panel_size_m
-        for name, value in (("width_m", width_m), ("height_m", height_m), ("depth_m", depth_m), ("panel_drop_m", panel_drop_m)):
+        lengths = (("width_m", width_m), ("height_m", height_m), ("depth_m", depth_m), ("panel_drop_m", panel_drop_m))
+        for name, value in lengths:
             if not (np.isfinite(value) and value >= 0 and (value > 0 or name == "panel_drop_m")):
                 raise InputError(f"booth {name} must be a positive length, got {value}")
         if l_a > width_m or l_b > depth_m:
             raise InputError("booth light panel must fit the ceiling")
-        plane = LightPlane([-0.5 * l_a, height_m - panel_drop_m, -0.5 * l_b], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], l_a, l_b)
+        plane = LightPlane(np.array([-0.5 * l_a, height_m - panel_drop_m, -0.5 * l_b]), np.array([1.0, 0.0, 0.0]),
+                           np.array([0.0, 0.0, 1.0]), l_a, l_b)
         shapes = {
             "D65": fluorescent_image(image_shape, (0.16, 0.39, 0.61, 0.84), l_b),
             "D50": fluorescent_image(image_shape, (0.10, 0.33, 0.67, 0.90), l_b),
@@ -367,7 +376,9 @@ class LightBooth:
         """A copy with ``source`` added or replaced."""
         return replace(self, sources={**self.sources, source.name: source})
 
-    def with_captured(self, name: str, path: str | Path, cd_m2_per_unit: float = 1.0, spectrum: np.ndarray | None = None) -> LightBooth:
+    def with_captured(
+        self, name: str, path: str | Path, cd_m2_per_unit: float = 1.0, spectrum: np.ndarray | None = None
+    ) -> LightBooth:
         """A copy whose source ``name`` uses a captured luminance image.
 
         Parameters
@@ -404,4 +415,5 @@ class LightBooth:
     def contains(self, point_m: np.ndarray) -> bool:
         """True when a world point lies inside the booth's box (open front included)."""
         p = np.asarray(point_m, dtype=float)
-        return bool(abs(p[0]) <= 0.5 * self.width_m and 0.0 <= p[1] <= self.height_m and abs(p[2]) <= 0.5 * self.depth_m)
+        return bool(abs(p[0]) <= 0.5 * self.width_m and 0.0 <= p[1] <= self.height_m
+                    and abs(p[2]) <= 0.5 * self.depth_m)

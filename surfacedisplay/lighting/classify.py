@@ -297,7 +297,9 @@ class SourceClassifier:
         for name, value in luminances.items():
             if not value > 0:
                 raise InputError(f"source classifier: reference {name!r} is dark")
-        self.reference_luminance = float(min(luminances.values()) if reference_luminance is None else reference_luminance)
+        self.reference_luminance = float(
+            min(luminances.values()) if reference_luminance is None else reference_luminance
+        )
         if not self.reference_luminance > 0:
             raise InputError("source classifier: reference luminance must be positive")
         self.thresholds = thresholds if thresholds is not None else Thresholds()

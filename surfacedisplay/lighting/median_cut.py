@@ -92,7 +92,9 @@ def _split(image: np.ndarray, region: tuple[int, int, int, int], texel_w: float,
     return (r0, r0 + k, c0, c1), (r0 + k, r1, c0, c1)
 
 
-def median_cut(luminance_cd_m2: np.ndarray, n: int = DEFAULT_LIGHTS, plane: LightPlane | None = None) -> MedianCutLights:
+def median_cut(
+    luminance_cd_m2: np.ndarray, n: int = DEFAULT_LIGHTS, plane: LightPlane | None = None
+) -> MedianCutLights:
     """Median-cut point lights of a luminance image.
 
     Parameters

@@ -75,7 +75,9 @@ class HorizonMap:
         fraction = position - np.floor(position)
         return k0, (k0 + 1) % self.sectors, fraction
 
-    def elevation_at(self, azimuth_rad: np.ndarray, rows: np.ndarray | None = None, cols: np.ndarray | None = None) -> np.ndarray:
+    def elevation_at(
+        self, azimuth_rad: np.ndarray, rows: np.ndarray | None = None, cols: np.ndarray | None = None
+    ) -> np.ndarray:
         """Interpolated horizon angle.
 
         Parameters
@@ -158,7 +160,9 @@ def horizon_map(height_m: np.ndarray, texel_size_m: tuple[float, float], sectors
     return HorizonMap(angles)
 
 
-def horizon_map_bruteforce(height_m: np.ndarray, texel_size_m: tuple[float, float], sectors: int = DEFAULT_SECTORS) -> HorizonMap:
+def horizon_map_bruteforce(
+    height_m: np.ndarray, texel_size_m: tuple[float, float], sectors: int = DEFAULT_SECTORS
+) -> HorizonMap:
     """The same map by marching every texel's line to the edge (O(n²) per line).
 
     A slow cross-check of :func:`horizon_map` over exactly the same rasterised

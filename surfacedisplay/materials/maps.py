@@ -170,7 +170,9 @@ class MaterialMaps:
         if rho_s.ndim == 2:
             rho_s = rho_s[..., None]
         if rho_s.shape[:2] != shape or rho_s.shape[2] not in (1, rho_d.shape[2]):
-            raise InputError(f"MaterialMaps.rho_s must be {shape + (rho_d.shape[2],)} or {shape + (1,)}, got {rho_s.shape}")
+            raise InputError(
+                f"MaterialMaps.rho_s must be {shape + (rho_d.shape[2],)} or {shape + (1,)}, got {rho_s.shape}"
+            )
         alpha = np.array(self.alpha, dtype=float)
         if alpha.shape != shape:
             raise InputError(f"MaterialMaps.alpha must be {shape}, got {alpha.shape}")

@@ -242,7 +242,9 @@ def sample_ward_dur(
     return wi, pdf, np.where(ok, weight, 0.0)
 
 
-def directional_albedo(theta_o_rad: float, alpha: float, rho_s: float = 1.0, n_theta: int = 2000, n_phi: int = 720) -> float:
+def directional_albedo(
+    theta_o_rad: float, alpha: float, rho_s: float = 1.0, n_theta: int = 2000, n_phi: int = 720
+) -> float:
     """Directional albedo ∫ f_s cosθ_i dω_i by quadrature in half-vector space.
 
     The integration variable is the half vector (θ_h, φ_h) with the Jacobian

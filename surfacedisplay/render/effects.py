@@ -46,7 +46,7 @@ from surfacedisplay.materials import MaterialMaps
 from surfacedisplay.render.settings import RenderSettings
 
 
-class Effect(str, enum.Enum):
+class Effect(enum.StrEnum):
     """One switchable part of the rendering (its value is the GLSL define)."""
 
     LIGHT_ON = "LIGHT_ON"

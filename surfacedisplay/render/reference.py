@@ -241,7 +241,9 @@ def diffuse_median_cut(g: np.ndarray) -> np.ndarray:
     return g.sum(axis=-1)
 
 
-def specular_median_cut(normals: np.ndarray, wi: np.ndarray, wo: np.ndarray, alpha: np.ndarray, g: np.ndarray) -> np.ndarray:
+def specular_median_cut(
+    normals: np.ndarray, wi: np.ndarray, wo: np.ndarray, alpha: np.ndarray, g: np.ndarray
+) -> np.ndarray:
     """Specular luminance per unit ρ_s over the median-cut lights.
 
     Parameters
@@ -476,7 +478,8 @@ def render_components(scene: Scene, all_estimates: bool = False) -> RenderCompon
             continue
         p, n, wo, alpha = points[idx], normals[idx], view[idx], alpha_all[idx]
         rows, cols = rows_all[idx], cols_all[idx]
-        wi, g = median_cut_terms(p, n, lights.position_m, lights.luminance_sum_cd_m2, texels, lights.area_term_m2, scene.source.plane.normal)
+        wi, g = median_cut_terms(p, n, lights.position_m, lights.luminance_sum_cd_m2, texels, lights.area_term_m2,
+                                 scene.source.plane.normal)
         g = g * shadow_mask(scene, wi, rows, cols)
         e = diffuse_median_cut(g)
         spec = np.zeros(idx.size)

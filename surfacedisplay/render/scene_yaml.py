@@ -139,7 +139,8 @@ DISPLAY = Obj(
         "pitch_deg": Field(Num(description=f"display pitch (degrees; default {DEFAULT_PITCH_DEG:g})")),
         "roll_deg": Field(Num(description=f"display roll (degrees; default {DEFAULT_ROLL_DEG:g})")),
         "gravity": Field(Vector(3, description="gravity in the display frame, instead of pitch_deg (any unit)")),
-        "pivot_m": Field(Vector(3, description=f"pivot of the display, world (metres; default {list(DEFAULT_PIVOT_M)})")),
+        "pivot_m": Field(Vector(3, description="pivot of the display, world (metres; default "
+                                               f"{list(DEFAULT_PIVOT_M)})")),
         "screen_offset_m": Field(Vector(3, description="screen centre from the pivot, display frame (metres; default "
                                                        f"{list(DEFAULT_SCREEN_OFFSET_M)})")),
     },
@@ -321,7 +322,8 @@ def build_scene(document: Document, source: str | None = None) -> SceneParts:
     booth = _booth(document, data.get("booth") or {}, file_path.parent)
     source_name = source if source is not None else data.get("source", DEFAULT_SOURCE)
     if source_name not in booth.sources:
-        raise document.error(("source",), f"unknown booth source {source_name!r}{did_you_mean(source_name, booth.sources)}"
+        raise document.error(("source",), f"unknown booth source {source_name!r}"
+                                          f"{did_you_mean(source_name, booth.sources)}"
                                           f" (have: {', '.join(booth.sources)})")
 
     pose = _pose(document, data.get("display") or {})

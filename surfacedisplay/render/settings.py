@@ -54,7 +54,9 @@ class RenderSettings:
                 raise InputError(f"render setting {name} must be a positive integer, got {value!r}")
             object.__setattr__(self, name, int(value))
         if self.specular not in SPECULAR_MODES:
-            raise InputError(f"render setting specular must be one of {', '.join(SPECULAR_MODES)}, got {self.specular!r}")
+            raise InputError(
+                f"render setting specular must be one of {', '.join(SPECULAR_MODES)}, got {self.specular!r}"
+            )
         for name in ("lod_bias", "fis_alpha_min", "fis_alpha_max"):
             value = float(getattr(self, name))
             if not np.isfinite(value):

@@ -132,7 +132,8 @@ def brush_strokes(pixels: tuple[int, int], size_m: tuple[float, float], strokes:
     y = (np.arange(h) + 0.5) * size_m[1] / h
     xx, yy = np.meshgrid(x, y)
     scale = min(size_m)
-    canvas = 0.04 * relief_m * (np.sin(2 * np.pi * xx / (0.02 * scale + 1e-12)) * np.sin(2 * np.pi * yy / (0.02 * scale + 1e-12)))
+    canvas = 0.04 * relief_m * (np.sin(2 * np.pi * xx / (0.02 * scale + 1e-12))
+                                * np.sin(2 * np.pi * yy / (0.02 * scale + 1e-12)))
     height = canvas - canvas.min()
     top = np.full((h, w), -1)
     for k in range(strokes):

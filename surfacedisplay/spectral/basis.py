@@ -80,9 +80,13 @@ class ChannelBasis:
             object.__setattr__(self, name, array)
         c = self.reflectance_functions.shape[0]
         if self.reflectance_functions.shape != (c, N_WAVELENGTHS) or c < 1:
-            raise InputError(f"reflectance functions must be (C, {N_WAVELENGTHS}), got {self.reflectance_functions.shape}")
+            raise InputError(
+                f"reflectance functions must be (C, {N_WAVELENGTHS}), got {self.reflectance_functions.shape}"
+            )
         if self.illuminant_functions.shape != (c, N_WAVELENGTHS):
-            raise InputError(f"illuminant functions must be ({c}, {N_WAVELENGTHS}), got {self.illuminant_functions.shape}")
+            raise InputError(
+                f"illuminant functions must be ({c}, {N_WAVELENGTHS}), got {self.illuminant_functions.shape}"
+            )
         if self.matrix.shape != (3, c):
             raise InputError(f"matrix must be (3, {c}), got {self.matrix.shape}")
         for name in ("reflectance_functions", "illuminant_functions", "matrix"):

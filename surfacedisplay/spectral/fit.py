@@ -53,7 +53,7 @@ from tqdm import tqdm
 
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral import datasets
-from surfacedisplay.spectral.colorimetry import illuminant_xyz, spectral_xyz
+from surfacedisplay.spectral.colorimetry import illuminant_xyz, spectral_xyz, xyz_to_lab
 from surfacedisplay.spectral.grid import WAVELENGTHS, as_spectrum
 
 #: Training sets of the shipped bases: every reflectance set but the ColorChecker charts.
@@ -121,12 +121,8 @@ def bump_basis(n_knots: int) -> np.ndarray:
     return np.exp(-0.5 * ((WAVELENGTHS[:, None] - centres[None, :]) / width) ** 2)
 
 
-def _lab(xyz: np.ndarray, white: np.ndarray) -> np.ndarray:
-    return colour.XYZ_to_Lab(xyz / white[..., 1:2], colour.XYZ_to_xy(white / white[..., 1:2]))
-
-
 def _delta_e(xyz: np.ndarray, lab_true: np.ndarray, white: np.ndarray) -> np.ndarray:
-    return colour.delta_E(_lab(xyz, white), lab_true, method="CIE 2000")
+    return colour.delta_E(xyz_to_lab(xyz, white), lab_true, method="CIE 2000")
 
 
 def _metric_roots(xyz_true: np.ndarray, lab_true: np.ndarray, white: np.ndarray) -> np.ndarray:
@@ -156,7 +152,19 @@ def _metric_roots(xyz_true: np.ndarray, lab_true: np.ndarray, white: np.ndarray)
 class _Problem:
     """The alternating weighted least-squares fit (see the module docstring)."""
 
-    def __init__(self, reflectances, illuminants, channels, n_knots, signed_reflectance, white_weight, huber_delta_e, shared=False, illuminant_weights=None, negative_lobe=0.0):
+    def __init__(
+        self,
+        reflectances: np.ndarray,
+        illuminants: np.ndarray,
+        channels: int,
+        n_knots: int,
+        signed_reflectance: bool,
+        white_weight: float,
+        huber_delta_e: float,
+        shared: bool = False,
+        illuminant_weights: Any = None,
+        negative_lobe: float = 0.0,
+    ) -> None:
         self.shared = shared
         self.negative_lobe = negative_lobe
         self.R = np.concatenate([np.ones((1, reflectances.shape[1])), reflectances])  # (N, 81)
@@ -169,7 +177,7 @@ class _Problem:
         self.Q = self.S @ self.B  # (L, K)
         self.xyz_true = spectral_xyz(self.R[None, :, :], self.S[:, None, :])  # (L, N, 3)
         self.white = np.broadcast_to(illuminant_xyz(self.S)[:, None, :], self.xyz_true.shape).copy()
-        self.lab_true = _lab(self.xyz_true, self.white)
+        self.lab_true = xyz_to_lab(self.xyz_true, self.white)
         self.roots = _metric_roots(self.xyz_true, self.lab_true, self.white)
         sample_weight = np.ones(self.R.shape[0])
         sample_weight[0] = white_weight
@@ -343,7 +351,8 @@ def fit_channel_functions(
         bool(shared), illuminant_weights, float(max_negative_lobe),
     )
     a_f, a_g, M = problem.initial(seed)
-    with tqdm(total=sweeps, desc=f"fit {channels}-channel basis", unit="sweep", disable=not progress, leave=False) as bar:
+    bar_options = {"desc": f"fit {channels}-channel basis", "unit": "sweep", "disable": not progress, "leave": False}
+    with tqdm(total=sweeps, **bar_options) as bar:
         for _ in range(sweeps):
             a_f, a_g, M = problem.sweep(a_f, a_g, M)
             bar.update(1)

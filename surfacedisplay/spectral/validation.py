@@ -112,7 +112,8 @@ def validate_color(
         "channels": basis.channels,
         "results": results,
         "timing": {"evaluation_s": evaluation_s, **time_per_pixel(basis)},
-        "fit": {key: basis.metadata.get(key) for key in ("fit_seconds", "method", "shared", "seed", "reflectance_sets", "illuminants")},
+        "fit": {key: basis.metadata.get(key)
+                for key in ("fit_seconds", "method", "shared", "seed", "reflectance_sets", "illuminants")},
     }
 
 

@@ -1,4 +1,7 @@
-"""Small scenes for the hard cases (fixtures only; no tests here; the builders are tests/support/hard_case_scenes.py)."""
+"""Small scenes for the hard cases (fixtures only; no tests here).
+
+The builders are tests/support/hard_case_scenes.py.
+"""
 
 from __future__ import annotations
 
@@ -20,5 +23,8 @@ def booth():
 
 @pytest.fixture
 def make_scene(basis, booth):
-    """Build a small scene: make_scene(maps=None, pitch_deg=45, observer=None, ...) (see hard_case_scenes.small_scene)."""
+    """Build a small scene: make_scene(maps=None, pitch_deg=45, observer=None, ...).
+
+    See hard_case_scenes.small_scene.
+    """
     return functools.partial(small_scene, basis, booth)

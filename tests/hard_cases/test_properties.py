@@ -64,4 +64,5 @@ def test_ray_plane_points_lie_on_the_booth_light(booth, origin, direction):
         return
     hit = booth.light_plane.intersect(np.array(origin), d)
     if hit.valid:
-        assert abs(np.dot(hit.point_m - booth.light_plane.origin_tl_m, booth.light_plane.normal)) < 1e-9 * max(1, hit.distance_m)
+        plane = booth.light_plane
+        assert abs(np.dot(hit.point_m - plane.origin_tl_m, plane.normal)) < 1e-9 * max(1, hit.distance_m)

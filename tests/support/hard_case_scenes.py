@@ -1,4 +1,7 @@
-"""Builders of the small hard-case scenes (tests/hard_cases and the GPU's test_gpu_hard_cases.py build the same ones)."""
+"""Builders of the small hard-case scenes.
+
+tests/hard_cases and the GPU's test_gpu_hard_cases.py build the same ones.
+"""
 
 import numpy as np
 
@@ -24,9 +27,9 @@ def hard_case_booth() -> LightBooth:
 
 def small_scene(basis, booth, maps=None, pitch_deg=45.0, roll_deg=0.0, observer=(0.0, 0.2, 0.65), source="D65",
                 booth_=None, pivot=(0.0, 0.05, 0.05), offset=(0.0, 0.12, 0.0), pose=None, **settings) -> Scene:
-    """A small scene: 8 x 6 glossy texels (unless ``maps``), tilted ``pitch_deg`` about ``pivot``, seen from ``observer``.
+    """A small scene: 8 x 6 glossy texels, tilted ``pitch_deg`` about ``pivot``, seen from ``observer``.
 
-    ``booth_`` replaces the booth, ``pose`` the pose built from pivot,
+    ``maps`` replaces the glossy texels, ``booth_`` the booth, ``pose`` the pose built from pivot,
     offset, pitch and roll; the other keywords are :class:`RenderSettings`.
     """
     if maps is None:

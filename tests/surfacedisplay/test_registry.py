@@ -162,7 +162,9 @@ def test_a_package_is_imported_on_the_first_lookup(plugin_path):
     plugin_path(
         "fake_shapes",
         {
-            "registry": "from surfacedisplay.registry import Registry\nSHAPES = Registry('shape', package='fake_shapes')\n",
+            "registry": (
+                "from surfacedisplay.registry import Registry\nSHAPES = Registry('shape', package='fake_shapes')\n"
+            ),
             "square": "from fake_shapes.registry import SHAPES\nSHAPES.register('square', 4)\n",
             "triangle": "from fake_shapes.registry import SHAPES\nSHAPES.register('triangle', 3)\n",
             "_hidden": "raise RuntimeError('private modules are not imported')\n",

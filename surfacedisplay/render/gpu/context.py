@@ -30,7 +30,9 @@ def create_headless_context():
     try:
         return moderngl.create_standalone_context(backend="egl", require=REQUIRED_GL)
     except Exception as error:  # noqa: BLE001 - glcontext raises plain Exceptions
-        raise DeviceError(f"cannot create a headless OpenGL {GL_MAJOR}.{GL_MINOR} context through EGL ({error})") from None
+        raise DeviceError(
+            f"cannot create a headless OpenGL {GL_MAJOR}.{GL_MINOR} context through EGL ({error})"
+        ) from None
 
 
 def describe(ctx) -> dict[str, str]:

@@ -80,4 +80,5 @@ def final_pass_inputs(
     surfacedisplay.display.final_pass.ShaderInputs
     """
     lights = flare_lights(scene) if flare else None
-    return shader_inputs(display, output_bits=output_bits, dither=dither, viewport_height=viewport_height, lights=lights)
+    return shader_inputs(display, output_bits=output_bits, dither=dither, viewport_height=viewport_height,
+                         lights=lights)

@@ -125,7 +125,9 @@ class FullscreenPass:
             No variant of the entry file declares ``name``.
         """
         if name not in self.known:
-            raise InputError(f"shader {self.label}: {self.entry} declares no uniform {name!r}{did_you_mean(name, self.known)}")
+            raise InputError(
+                f"shader {self.label}: {self.entry} declares no uniform {name!r}{did_you_mean(name, self.known)}"
+            )
         return name in self.uniforms
 
     def set(self, values: Mapping[str, Any]) -> None:

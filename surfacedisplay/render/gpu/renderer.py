@@ -47,6 +47,7 @@ from surfacedisplay.render.gpu.context import create_headless_context, describe
 from surfacedisplay.render.gpu.final import final_pass_inputs
 from surfacedisplay.render.gpu.program import FullscreenPass
 from surfacedisplay.render.gpu.uploads import (
+    SurfaceTextures,
     check_map_dtype,
     nearest_sampling,
     upload_horizon,
@@ -295,7 +296,9 @@ class GpuRenderer:
             self.ctx.release()
 
     def _release_resources(self) -> None:
-        for slot in (self._surface, self._horizon, self._pyramid, self._lut, self._mask, self._fis_buffer, self._lights, self._variant):
+        slots = (self._surface, self._horizon, self._pyramid, self._lut, self._mask, self._fis_buffer, self._lights,
+                 self._variant)
+        for slot in slots:
             slot.release()
         for resource in [self._light_buffer, self._dummy_mask, self._final_program]:
             if resource is not None:
@@ -354,7 +357,8 @@ class GpuRenderer:
         """
         shader = self._programs.get(variant)
         if shader is None:
-            shader = FullscreenPass(self.ctx, "surface.frag.glsl", variant.defines, KNOWN_DEFINES, label=f"surface.frag.glsl [{variant.name}]")
+            shader = FullscreenPass(self.ctx, "surface.frag.glsl", variant.defines, KNOWN_DEFINES,
+                                    label=f"surface.frag.glsl [{variant.name}]")
             shader.set(SURFACE_SAMPLERS)
             self._programs[variant] = shader
         return shader
@@ -365,15 +369,23 @@ class GpuRenderer:
 
     # -- data ------------------------------------------------------------------------------
     def _horizon_map(self, scene: Scene):
-        """The map the SHADOWS code tests against: the scene's, or that of its flat height map; None with shadows off."""
+        """The map the SHADOWS code tests against.
+
+        The scene's, or that of its flat height map; None with shadows off.
+        """
         if not scene.settings.shadows:
             return None
         if scene.horizon is not None:
             return scene.horizon
         return horizon_map(scene.surface.height_m, scene.surface.texel_size_m, scene.settings.horizon_sectors)
 
+    def _uploaded_surface(self, scene: Scene) -> SurfaceTextures:
+        """The scene's material maps on the GPU (uploaded once per maps and dtype)."""
+        return self._surface.get((scene.surface, self.map_dtype),
+                                 lambda: upload_surface(self.ctx, scene.surface, self.map_dtype))
+
     def _scene_resources(self, scene: Scene, variant: Variant, use_mask: bool) -> dict:
-        surface = self._surface.get((scene.surface, self.map_dtype), lambda: upload_surface(self.ctx, scene.surface, self.map_dtype))
+        surface = self._uploaded_surface(scene)
         horizon = None
         if Effect.SHADOWS in variant.effects:
             horizon = self._horizon.get(
@@ -451,7 +463,8 @@ class GpuRenderer:
             samples = scene.settings.fis_samples
             if samples > MAX_FIS_SAMPLES:
                 raise InputError(f"GPU renderer: at most {MAX_FIS_SAMPLES} FIS samples, the scene asks for {samples}")
-            self._fis_buffer.get((samples,), lambda: self._samples_buffer(samples)).bind_to_uniform_block(binding=FIS_SAMPLES_BINDING)
+            fis_buffer = self._fis_buffer.get((samples,), lambda: self._samples_buffer(samples))
+            fis_buffer.bind_to_uniform_block(binding=FIS_SAMPLES_BINDING)
         self.ctx.viewport = (0, 0, width, height)
         shader.draw()
 
@@ -461,7 +474,7 @@ class GpuRenderer:
         return buffer
 
     def _surface_height_range(self, scene: Scene) -> tuple[float, float]:
-        surface = self._surface.get((scene.surface, self.map_dtype), lambda: upload_surface(self.ctx, scene.surface, self.map_dtype))
+        surface = self._uploaded_surface(scene)
         return surface.height_range_m
 
     def _target(self, size: tuple[int, int]):
@@ -560,7 +573,8 @@ class GpuRenderer:
     def _final_pass(self, scene, xyz_texture, framebuffer, display, output_bits, dither, flare) -> None:
         program = self._final_program_get()
         width, height = framebuffer.size
-        inputs = final_pass_inputs(scene, display, output_bits=output_bits, dither=dither, viewport_height=height, flare=flare)
+        inputs = final_pass_inputs(scene, display, output_bits=output_bits, dither=dither, viewport_height=height,
+                                   flare=flare)
         program.set(inputs.uniforms)
         program.set(uni.final_pass_geometry(scene, (width, height)))
 

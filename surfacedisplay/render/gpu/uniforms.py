@@ -99,7 +99,9 @@ def seen_test(scene: Scene, height_range_m: tuple[float, float]) -> tuple[float,
     return distance, bool(low - band <= distance <= high + band)
 
 
-def frame_uniforms(scene: Scene, target_pixels: tuple[int, int], use_mask: bool, distance_m: float, exposure: float) -> dict:
+def frame_uniforms(
+    scene: Scene, target_pixels: tuple[int, int], use_mask: bool, distance_m: float, exposure: float
+) -> dict:
     """Per-frame uniforms of the surface pass (placement, eye, source, light plane, settings).
 
     Parameters

@@ -171,7 +171,9 @@ def pyramid_layers(pyramid: MipPyramid, border: int = PYRAMID_BORDER) -> np.ndar
     for k, level in enumerate(levels):
         expected = (-(-h0 // 2**k), -(-w0 // 2**k))
         if level.shape != expected:
-            raise InputError(f"light pyramid: level {k} is {level.shape}, expected {expected} (ceil of level 0 / 2^{k})")
+            raise InputError(
+                f"light pyramid: level {k} is {level.shape}, expected {expected} (ceil of level 0 / 2^{k})"
+            )
         layers[k, border : border + level.shape[0], border : border + level.shape[1]] = level
     return layers
 
@@ -215,7 +217,8 @@ def upload_horizon(ctx, horizon: HorizonMap | None, dtype: str = "f4") -> Horizo
     angles = np.full((1, 1, 1), -0.5 * np.pi) if horizon is None else horizon.angles_rad
     k, h, w = angles.shape
     pairs = np.stack([angles, np.roll(angles, -1, axis=0)], axis=-1)  # (K, H, W, 2)
-    texture = ctx.texture_array((w, h, k), 2, np.ascontiguousarray(pairs, dtype=MAP_DTYPES[dtype]).tobytes(), dtype=dtype)
+    data = np.ascontiguousarray(pairs, dtype=MAP_DTYPES[dtype]).tobytes()
+    texture = ctx.texture_array((w, h, k), 2, data, dtype=dtype)
     nearest_sampling(texture)
     return HorizonTexture(texture, int(k))
 

@@ -100,11 +100,18 @@ def test_real_drivers_are_made_with_the_configured_ports(tmp_path):
             "hw.yaml:4:3: accelerometer.baudrat: unknown key (did you mean 'baudrate'?)",
         ),
         ("spectrometer:\n  driver: serial\n  port: ''\n", "hw.yaml:3:9: spectrometer.port: must not be empty"),
-        ("head_tracker:\n  driver: opentrack\n  port: 70000\n", "hw.yaml:3:9: head_tracker.port: 70000 is above the maximum 65535"),
-        ("head_tracker:\n  driver: opentrack\n  rate_hz: -5\n", "hw.yaml:3:12: head_tracker.rate_hz: -5.0 must be greater than 0.0"),
+        (
+            "head_tracker:\n  driver: opentrack\n  port: 70000\n",
+            "hw.yaml:3:9: head_tracker.port: 70000 is above the maximum 65535",
+        ),
+        (
+            "head_tracker:\n  driver: opentrack\n  rate_hz: -5\n",
+            "hw.yaml:3:12: head_tracker.rate_hz: -5.0 must be greater than 0.0",
+        ),
         (
             "head_tracker:\n  driver: opentrack\n  tracker_to_world:\n    translation_m: [1, 2]\n",
-            "hw.yaml:4:20: head_tracker.tracker_to_world.translation_m: expected a list of 3 finite numbers, got [1, 2]",
+            "hw.yaml:4:20: head_tracker.tracker_to_world.translation_m: "
+            "expected a list of 3 finite numbers, got [1, 2]",
         ),
         (
             "head_tracker:\n  driver: opentrack\n  tracker_to_world:\n    matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 2]]\n",
@@ -115,10 +122,14 @@ def test_real_drivers_are_made_with_the_configured_ports(tmp_path):
             "hw.yaml:3:16: spectrometer.calibration: cannot read calibration: ",
         ),
         (
-            "accelerometer:\n  driver: serial\n  port: /dev/a\n  sensor_to_display: [[1, 0, 0], [0, 1, 0], [0, 0, 2]]\n",
+            "accelerometer:\n  driver: serial\n  port: /dev/a\n"
+            "  sensor_to_display: [[1, 0, 0], [0, 1, 0], [0, 0, 2]]\n",
             "hw.yaml:4:22: accelerometer.sensor_to_display: must be a 3x3 rotation",
         ),
-        ("spectrometer: !!python/object:os.system {}\n", "hw.yaml:1:15: tag '!!python/object:os.system' is not allowed"),
+        (
+            "spectrometer: !!python/object:os.system {}\n",
+            "hw.yaml:1:15: tag '!!python/object:os.system' is not allowed",
+        ),
     ],
 )
 def test_bad_files_give_one_line_with_file_line_and_field(tmp_path, text, expected):
@@ -155,7 +166,8 @@ def test_simulate_without_file_runs_all_three_twins(tmp_path):
         eye = devices.head_tracker.latest().value.eye_m
         np.testing.assert_allclose(eye, [0.0, 0.0, 0.6], atol=1e-12)
         devices.booth_light.switch("A")
-        devices.spectrometer.wait_for_sample(lambda s: s.value.spectrum[-1] > 3 * s.value.spectrum[0], timeout_s=TIMEOUT_S)
+        devices.spectrometer.wait_for_sample(lambda s: s.value.spectrum[-1] > 3 * s.value.spectrum[0],
+                                             timeout_s=TIMEOUT_S)
         status = devices.status()
         assert set(status) == {"spectrometer", "head_tracker", "accelerometer"}
         assert all(entry["connected"] for entry in status.values())
@@ -232,10 +244,13 @@ def test_devices_command_records_references_for_the_classifier(tmp_path, capsys)
         assert np.linalg.norm(spectrum - truth[name]) / np.linalg.norm(truth[name]) < 0.02
         assert SourceClassifier(recorded).update(truth[name]).source == name
     capsys.readouterr()
-    config = load_hardware(write(tmp_path, f"spectrometer:\n  driver: serial\n  port: /dev/x\n  references: {refs.name}\n"))
+    config = load_hardware(
+        write(tmp_path, f"spectrometer:\n  driver: serial\n  port: /dev/x\n  references: {refs.name}\n")
+    )
     devices = open_devices(config)
     assert set(devices.references) == {"D65", "A"}
     devices.close()
     bad = write(tmp_path, "spectrometer:\n  driver: serial\n  port: /dev/x\n  references: nope.csv\n", "bad.yaml")
-    with pytest.raises(InputError, match="bad.yaml:4:15: spectrometer.references: cannot read reference spectra: .*nope.csv: file not found"):
+    expected = "bad.yaml:4:15: spectrometer.references: cannot read reference spectra: .*nope.csv: file not found"
+    with pytest.raises(InputError, match=expected):
         load_hardware(bad)

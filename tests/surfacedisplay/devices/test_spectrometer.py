@@ -245,5 +245,6 @@ def test_pr655_adapter_streams_and_reconnects():
             twin.unplug()
             wait_until(lambda: not driver.connected)
             twin.replug()
-            again = driver.wait_for_sample(lambda s: s.value.spectrum.any(), after_index=dark.index, timeout_s=TIMEOUT_S)
+            again = driver.wait_for_sample(lambda s: s.value.spectrum.any(), after_index=dark.index,
+                                           timeout_s=TIMEOUT_S)
             assert driver.counters().connects >= 2 and again.index > dark.index

@@ -92,7 +92,8 @@ def test_lights_behind_the_screen_or_facing_away_give_nothing():
 def test_colour_components_and_per_pixel_shapes():
     lights = panel_lights(n=4)
     xyz_per_light = np.tile([0.95, 1.0, 1.09], (lights.n_lights, 1))
-    coloured = FlareLights(lights.positions_m, lights.plane_normal, lights.luminance_cd_m2, lights.area_term_m2, xyz_per_light)
+    coloured = FlareLights(lights.positions_m, lights.plane_normal, lights.luminance_cd_m2, lights.area_term_m2,
+                           xyz_per_light)
     points = np.zeros((2, 3, 3))
     points[..., 0] = np.linspace(-0.1, 0.1, 3)
     flare = screen_flare(points, UP, np.array([0.0, 0.3, 1.0]), coloured)

@@ -44,6 +44,7 @@ def test_patches_reach_the_framebuffer(xvfb):
     result = json.loads(proc.stdout.strip().splitlines()[-1])
     assert result["bits"] in (8, 10)
     levels = (1 << result["bits"]) - 1
-    expected = [[round(v * levels) for v in drive] for drive in ((0, 0, 0), (1, 1, 1), (64 / 255, 128 / 255, 191 / 255))]
+    drives = ((0, 0, 0), (1, 1, 1), (64 / 255, 128 / 255, 191 / 255))
+    expected = [[round(v * levels) for v in drive] for drive in drives]
     assert result["shown"] == expected
     assert "closed" in result["closed"]

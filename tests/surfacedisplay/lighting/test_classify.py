@@ -51,7 +51,7 @@ def transitions(states: list[str]) -> int:
 
 def test_booth_references_are_the_three_sources(references):
     assert set(references) == {"A", "D50", "D65"}
-    for name, spectrum in references.items():
+    for spectrum in references.values():
         assert spectrum.shape == (81,) and luminance_cd_m2(spectrum) > 100
 
 

@@ -24,7 +24,8 @@ def coverage(lights):
 
 @settings(max_examples=80, deadline=None)
 @given(
-    image=hnp.arrays(np.float64, hnp.array_shapes(min_dims=2, max_dims=2, min_side=1, max_side=24), elements=st.floats(0, 1e4)),
+    image=hnp.arrays(np.float64, hnp.array_shapes(min_dims=2, max_dims=2, min_side=1, max_side=24),
+                     elements=st.floats(0, 1e4)),
     n=st.integers(1, 40),
 )
 def test_energy_is_conserved_and_regions_partition(image, n):

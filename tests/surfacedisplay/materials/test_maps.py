@@ -26,7 +26,8 @@ def test_flat_normals_point_out():
 
 
 def test_validation_errors_name_the_field():
-    good = dict(size_m=(0.1, 0.05), rho_d=np.full((2, 3, 6), 0.5), rho_s=np.zeros((2, 3, 1)), alpha=np.full((2, 3), 0.1))
+    good = dict(size_m=(0.1, 0.05), rho_d=np.full((2, 3, 6), 0.5), rho_s=np.zeros((2, 3, 1)),
+                alpha=np.full((2, 3), 0.1))
     MaterialMaps(**good)
     with pytest.raises(InputError, match="alpha"):
         MaterialMaps(**{**good, "alpha": np.zeros((2, 3))})

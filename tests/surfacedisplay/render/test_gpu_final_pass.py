@@ -14,7 +14,10 @@ from surfacedisplay.render.scene import RenderSettings, load_scene
 pytestmark = pytest.mark.gl
 
 
-@pytest.mark.parametrize(("name", "policy", "output_bits"), [("colorchecker", "clip", 10), ("gloss_sweep", "scale", 8), ("impasto", "clip", 10)])
+@pytest.mark.parametrize(
+    ("name", "policy", "output_bits"),
+    [("colorchecker", "clip", 10), ("gloss_sweep", "scale", 8), ("impasto", "clip", 10)],
+)
 def test_gpu_final_pass_within_one_count_of_numpy(gpu, name, policy, output_bits):
     scene = load_scene(name)
     model = display_model(policy)

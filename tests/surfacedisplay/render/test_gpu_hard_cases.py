@@ -73,13 +73,15 @@ def check_matches_reference(gpu, scene):
     else:
         delta = delta_e00(out.astype(float), ref, white_for(scene, parts))
         assert np.all(np.isfinite(delta))
-        assert delta.max() <= GPU_MAX_DELTA_E00, f"max ΔE00 {delta.max():.4f} at {np.unravel_index(delta.argmax(), delta.shape)}"
+        worst = np.unravel_index(delta.argmax(), delta.shape)
+        assert delta.max() <= GPU_MAX_DELTA_E00, f"max ΔE00 {delta.max():.4f} at {worst}"
     bright = ref[..., 1] > GPU_BRIGHT_Y_CD_M2
     if bright.any():
         relative = np.abs(out[..., 1].astype(float) - ref[..., 1])[bright] / ref[..., 1][bright]
         assert relative.max() <= GPU_MAX_RELATIVE_Y
     full = gpu.render(scene, variant=all_effects_variant(scene))
-    np.testing.assert_allclose(out, full, rtol=VARIANT_RTOL, atol=VARIANT_ATOL_FRACTION * max(1.0, float(np.abs(full).max())))
+    atol = VARIANT_ATOL_FRACTION * max(1.0, float(np.abs(full).max()))
+    np.testing.assert_allclose(out, full, rtol=VARIANT_RTOL, atol=atol)
     return out, ref
 
 

@@ -1,4 +1,7 @@
-"""Shader variants: derived from Scene.effects(), cached, refusing unknown defines and uniforms, skipping absent work."""
+"""Shader variants: derived from Scene.effects(), cached, refusing unknown defines and uniforms.
+
+A variant skips the work of the effects it leaves out.
+"""
 
 from __future__ import annotations
 
@@ -179,7 +182,8 @@ def test_a_declared_uniform_the_driver_drops_is_skipped_not_an_error(gpu, monkey
     """A declaration the program does not use (a driver may drop dead uniforms) is recorded and skipped when set."""
     composed = glsl.compose("magnify.frag.glsl")
     monkeypatch.setattr("surfacedisplay.render.gpu.program.compose",
-                        lambda entry, *args: composed.replace("uniform sampler2D u_counts;", "uniform sampler2D u_counts;\nuniform float u_unused;")
+                        lambda entry, *args: composed.replace("uniform sampler2D u_counts;",
+                                                              "uniform sampler2D u_counts;\nuniform float u_unused;")
                         if entry == "magnify.frag.glsl" else glsl.compose(entry, *args))
     with gpu.activate():
         shader = FullscreenPass(gpu.ctx, "magnify.frag.glsl")
@@ -271,7 +275,9 @@ def test_magnified_frame_repeats_texels(make_gpu, gpu, scenes):
 
 @pytest.mark.parametrize("scale", [(1.7, 2.3), (0.6, 0.45), (3.0, 1.0)])
 def test_the_glsl_and_numpy_nearest_texel_rules_agree(make_gpu, gpu, scenes, scale):
-    """Each pixel of a frame at another size is its texel by texel_grid.glsl; texel_grid.texel_of_pixel finds the same one.
+    """Each pixel of a frame at another size is its texel by texel_grid.glsl.
+
+    texel_grid.texel_of_pixel finds the same one.
 
     The surface pass and the final pass at that size both, for a non-integer
     magnification, a minification and an integer one.
@@ -285,7 +291,8 @@ def test_the_glsl_and_numpy_nearest_texel_rules_agree(make_gpu, gpu, scenes, sca
     assert len(np.unique(one.reshape(-1, 3), axis=0)) > 0.9 * h * w  # (almost) every texel tells itself apart
     np.testing.assert_array_equal(other.render(scene), one[rows[:, None], cols[None, :]])
     model = display_model()
-    np.testing.assert_array_equal(other.render_counts(scene, model).counts, gpu.render_counts(scene, model).counts[rows[:, None], cols[None, :]])
+    nearest = gpu.render_counts(scene, model).counts[rows[:, None], cols[None, :]]
+    np.testing.assert_array_equal(other.render_counts(scene, model).counts, nearest)
 
 
 def test_draw_into_a_framebuffer_without_read_back(gpu, scenes):

@@ -52,7 +52,8 @@ def test_brute_polygon_irradiance_matches_rectangle_form_factor(basis):
     booth = booth.with_source(uniform)
     height = booth.light_plane.origin_tl_m[1] - 0.2
     maps = surfaces.uniform(basis, 0.5, pixels=(1, 1), size_m=(1e-3, 1e-3))
-    scene = Scene(booth, "flat", DisplayPose([0.0, height, 0.0], [0, 0, 0], np.pi / 2, 0.0), np.array([0.0, 0.7, 0.3]), maps, basis)
+    pose = DisplayPose([0.0, height, 0.0], [0, 0, 0], np.pi / 2, 0.0)
+    scene = Scene(booth, "flat", pose, np.array([0.0, 0.7, 0.3]), maps, basis)
     e = brute.render_components(scene).illuminance_lx[0, 0]
     a, b, c = 0.4, 0.25, 0.2
     form_factor = (2 / np.pi) * (
@@ -62,7 +63,8 @@ def test_brute_polygon_irradiance_matches_rectangle_form_factor(basis):
 
 
 @pytest.mark.parametrize(
-    "alpha, method, rtol", [(0.3, "median_cut", 0.06), (0.3, "hybrid", 0.06), (0.01, "fis", 0.03), (0.01, "hybrid", 0.03)]
+    "alpha, method, rtol",
+    [(0.3, "median_cut", 0.06), (0.3, "hybrid", 0.06), (0.01, "fis", 0.03), (0.01, "hybrid", 0.03)],
 )
 def test_specular_estimates_match_brute(basis, alpha, method, rtol):
     # the default light image (1 cm texels): lobes of α = 0.01 span about a texel
@@ -104,7 +106,8 @@ def test_rare_hit_error_follows_the_effective_sample_size():
     assert w[1] == pytest.approx(max(36.0 - rare2, 0.0) / max(36.0, rare2))
     assert w[2] == 1.0
     # the sample standard error still counts where it is the larger: D² = 36, σ_F² = 25
-    w_noise = reference.hybrid_weight(mc[:1], fis[1:2], np.array([5.0]), zero[:1], np.array([32.0]), n, alpha[:1], 0.002, 0.5)
+    w_noise = reference.hybrid_weight(mc[:1], fis[1:2], np.array([5.0]), zero[:1], np.array([32.0]), n, alpha[:1],
+                                      0.002, 0.5)
     assert w_noise[0] == pytest.approx(11.0 / 36.0)
 
 
