@@ -334,6 +334,20 @@ def scalar_value(where: Where) -> Any:
         raise where.error(f"bad value {node.value!r}: {error}") from None
 
 
+def list_nodes(where: Where) -> list[yaml.Node]:
+    """The item nodes of the list node at ``where`` (its caller checked :func:`kind_of` is ``'list'``)."""
+    node = where.node
+    assert isinstance(node, yaml.SequenceNode)
+    return node.value
+
+
+def mapping_node(where: Where) -> yaml.MappingNode:
+    """The mapping node at ``where`` (its caller checked :func:`kind_of` is ``'mapping'``)."""
+    node = where.node
+    assert isinstance(node, yaml.MappingNode)
+    return node
+
+
 def mapping_items(where: Where) -> list[tuple[str, Where]]:
     """The ``(key, child position)`` pairs of a mapping node; keys must be unique strings.
 
@@ -342,8 +356,7 @@ def mapping_items(where: Where) -> list[tuple[str, Where]]:
     ConfigError
         For merge keys, non-string or duplicate keys.
     """
-    node = where.node
-    assert isinstance(node, yaml.MappingNode)
+    node = mapping_node(where)
     seen: dict[str, yaml.Node] = {}
     items = []
     for key_node, value_node in node.value:

@@ -53,6 +53,7 @@ from surfacedisplay.config.nodes import (
     compose,
     kind_of,
     line_column,
+    list_nodes,
     mapping_items,
 )
 from surfacedisplay.config.paths import project_root
@@ -378,7 +379,7 @@ def _visit(where: Where) -> None:
         for _, child in mapping_items(where):
             _visit(child)
     elif kind == "list":
-        for index, node in enumerate(where.node.value):
+        for index, node in enumerate(list_nodes(where)):
             _visit(where.child(index, node))
 
 

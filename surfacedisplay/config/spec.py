@@ -18,7 +18,7 @@ from typing import Any
 import yaml
 
 from surfacedisplay.config.errors import ConfigError
-from surfacedisplay.config.nodes import Where, kind_of, mapping_items, scalar_value
+from surfacedisplay.config.nodes import Where, kind_of, list_nodes, mapping_items, mapping_node, scalar_value
 from surfacedisplay.config.paths import resolve_inside
 from surfacedisplay.config.suggest import did_you_mean
 
@@ -199,7 +199,7 @@ class AnyValue(Spec):
         if kind == "mapping":
             return {key: self.check(child) for key, child in mapping_items(where)}
         if kind == "list":
-            return [self.check(where.child(i, n)) for i, n in enumerate(where.node.value)]
+            return [self.check(where.child(i, n)) for i, n in enumerate(list_nodes(where))]
         if kind == "null":
             return None
         value = scalar_value(where)
@@ -230,7 +230,7 @@ class ListOf(Spec):
         kind = kind_of(where.node)
         if kind != "list":
             raise where.error(f"expected a list, got {_describe(kind)}")
-        nodes = where.node.value
+        nodes = list_nodes(where)
         if len(nodes) < self.min_items:
             raise where.error(f"needs at least {self.min_items} item{'s' if self.min_items != 1 else ''}")
         if len(nodes) > self.max_items:
@@ -290,7 +290,7 @@ class Vector(Spec):
         expected = f"expected a list of {self.length} {self.noun}"
         if kind != "list":
             raise where.error(f"{expected}, got {_describe(kind)}")
-        nodes = where.node.value
+        nodes = list_nodes(where)
         values: list[Any] = []
         good = len(nodes) == self.length
         for index, node in enumerate(nodes[: self.length + 1]):
@@ -394,7 +394,8 @@ class Obj(Spec):
             if spec_field.required:
                 raise where.error(f"missing required key {name!r}")
             if isinstance(spec_field.spec, Obj) and spec_field.default == {}:
-                empty = yaml.MappingNode("tag:yaml.org,2002:map", [], where.node.start_mark, where.node.end_mark)
+                node = mapping_node(where)
+                empty = yaml.MappingNode("tag:yaml.org,2002:map", [], node.start_mark, node.end_mark)
                 result[name] = spec_field.spec.check(Where(where.file, where.path + (name,), empty, where.shared))
             elif spec_field.default is not MISSING:
                 result[name] = _copy(spec_field.default)
@@ -420,10 +421,11 @@ class Obj(Spec):
 
 def key_position(where: Where, key: str) -> tuple[int, int]:
     """1-based line and column of ``key`` in the mapping at ``where`` (the mapping's own when absent)."""
-    for key_node, _ in where.node.value:
+    node = mapping_node(where)
+    for key_node, _ in node.value:
         if isinstance(key_node, yaml.ScalarNode) and str(key_node.value) == key:
             return key_node.start_mark.line + 1, key_node.start_mark.column + 1
-    mark = where.node.start_mark
+    mark = node.start_mark
     return mark.line + 1, mark.column + 1
 
 

@@ -33,12 +33,13 @@ from __future__ import annotations
 import math
 import struct
 import threading
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from surfacedisplay.devices.base import (
@@ -62,7 +63,7 @@ DATAGRAM_BYTES = 48
 _FORMAT = struct.Struct("<6d")
 
 
-def pack_pose(values: Sequence[float]) -> bytes:
+def pack_pose(values: Iterable[float]) -> bytes:
     """One opentrack datagram from ``(x, y, z) cm, (yaw, pitch, roll) deg``."""
     return _FORMAT.pack(*(float(v) for v in values))
 
@@ -249,7 +250,7 @@ class HeadPath:
         Repeat after the last key time (else hold the last pose).
     """
 
-    def __init__(self, times_s: Sequence[float], poses: Sequence[Sequence[float]], loop: bool = False) -> None:
+    def __init__(self, times_s: ArrayLike, poses: ArrayLike, loop: bool = False) -> None:
         self.times_s = np.asarray(times_s, dtype=float)
         self.poses = np.asarray(poses, dtype=float)
         if self.times_s.ndim != 1 or self.poses.shape != (self.times_s.size, 6) or self.times_s.size == 0:
@@ -259,13 +260,13 @@ class HeadPath:
         self.loop = loop
 
     @classmethod
-    def constant(cls, pose: Sequence[float]) -> HeadPath:
+    def constant(cls, pose: ArrayLike) -> HeadPath:
         """A head that stays at ``pose``."""
-        return cls([0.0], [pose])
+        return cls([0.0], [np.asarray(pose, dtype=float)])
 
     @classmethod
     def sway(
-        cls, centre: Sequence[float], amplitude_cm: Sequence[float], period_s: float, steps: int = 64
+        cls, centre: ArrayLike, amplitude_cm: ArrayLike, period_s: float, steps: int = 64
     ) -> HeadPath:
         """A sinusoidal sway of the position about ``centre`` (6 values)."""
         t = np.linspace(0.0, period_s, steps + 1)
@@ -279,6 +280,10 @@ class HeadPath:
         if self.loop and self.times_s[-1] > 0:
             t = self.times_s[0] + (t - self.times_s[0]) % (self.times_s[-1] - self.times_s[0])
         return np.array([np.interp(t, self.times_s, self.poses[:, k]) for k in range(6)])
+
+
+#: A head path: the six tracker values at a time in seconds (a :class:`HeadPath` is one).
+PathFunction = Callable[[float], ArrayLike]
 
 
 class OpenTrackTwin(UdpTwin):
@@ -297,22 +302,22 @@ class OpenTrackTwin(UdpTwin):
     def __init__(
         self,
         target: tuple[str, int],
-        path: HeadPath | Callable[[float], Sequence[float]] | None = None,
+        path: PathFunction | None = None,
         *,
         rate_hz: float = 250.0,
     ) -> None:
         super().__init__("opentrack", 1.0 / rate_hz, target)
         self._path_lock = threading.Lock()
-        self._path: Callable[[float], Sequence[float]] = path if path is not None else HeadPath.constant([0.0] * 6)
+        self._path: PathFunction = path if path is not None else HeadPath.constant([0.0] * 6)
         self._path_t0 = 0.0
 
-    def set_path(self, path: HeadPath | Callable[[float], Sequence[float]]) -> None:
+    def set_path(self, path: PathFunction) -> None:
         """Follow ``path`` from now on (its time 0 is now)."""
         with self._path_lock:
             self._path = path
             self._path_t0 = self.device_time_s
 
-    def move_to(self, pose: Sequence[float]) -> None:
+    def move_to(self, pose: ArrayLike) -> None:
         """Hold the head at ``pose`` (x, y, z cm; yaw, pitch, roll deg)."""
         self.set_path(HeadPath.constant(pose))
 
@@ -329,7 +334,7 @@ class OpenTrackTwin(UdpTwin):
     def send_non_finite(self, count: int = 1) -> None:
         """Send ``count`` datagrams with a NaN in them."""
         for k in range(count):
-            self.inject(lambda k=k: pack_pose([math.nan if i == k % 6 else 0.0 for i in range(6)]))
+            self.inject(pack_pose([math.nan if i == k % 6 else 0.0 for i in range(6)]))
 
     def send_truncated(self) -> None:
         """Send a datagram cut short."""

@@ -18,6 +18,7 @@ Reports with a leading report ID (9 bytes), phantom-state reports (all
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from collections import deque
@@ -159,7 +160,7 @@ class HidKeypad:
             else:
                 raise DeviceError("keypad: give vendor_id and product_id, or path")
         except OSError as error:
-            where = path if path is not None else f"{vendor_id:04x}:{product_id:04x}"
+            where = os.fsdecode(path) if path is not None else f"{vendor_id:04x}:{product_id:04x}"
             raise DeviceError(f"cannot open HID keypad {where}: {error}") from None
         return cls(handle, name)
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from typing import Any
+from typing import Any, Protocol
 
 from surfacedisplay.devices.key_event import KeyEvent
 
@@ -26,7 +26,26 @@ _SPECIAL = {
 }
 
 
-def key_names(glfw_module: Any) -> dict[int, str]:
+class GlfwKeys(Protocol):
+    """What the keyboard uses of glfw: the module itself, or a stand-in with its names.
+
+    :func:`key_names` also reads its ``KEY_*`` constants.
+    """
+
+    PRESS: int
+    RELEASE: int
+
+    def set_key_callback(self, window: Any, callback: Any, /) -> object:
+        """Install the window's key callback, or remove it with None (``Any``: glfw's stub leaves None out)."""
+
+    def wait_events_timeout(self, timeout: float, /) -> None:
+        """Process window events, waiting at most ``timeout`` seconds for one."""
+
+    def poll_events(self) -> None:
+        """Process the pending window events."""
+
+
+def key_names(glfw_module: object) -> dict[int, str]:
     """glfw key codes to the names protocols use."""
     names: dict[int, str] = {}
     for attribute, name in _SPECIAL.items():
@@ -54,19 +73,22 @@ class GlfwKeyboard:
         Device name used in events and logs.
     """
 
-    def __init__(self, window: Any, glfw_module: Any | None = None, name: str = "keyboard") -> None:
+    def __init__(self, window: object, glfw_module: GlfwKeys | None = None, name: str = "keyboard") -> None:
+        glfw: GlfwKeys
         if glfw_module is None:
-            import glfw as glfw_module  # noqa: PLC0415 - optional heavy dependency (glfw)
-        self._glfw = glfw_module
+            import glfw  # noqa: PLC0415 - optional heavy dependency (glfw)
+        else:
+            glfw = glfw_module
+        self._glfw = glfw
         self._window = window
         self.name = name
-        self._names = key_names(glfw_module)
+        self._names = key_names(glfw)
         self._pending: deque[KeyEvent] = deque()
-        self._press = int(glfw_module.PRESS)
-        self._release = int(glfw_module.RELEASE)
-        glfw_module.set_key_callback(window, self._on_key)
+        self._press = int(glfw.PRESS)
+        self._release = int(glfw.RELEASE)
+        glfw.set_key_callback(window, self._on_key)
 
-    def _on_key(self, window: Any, key: int, scancode: int, action: int, mods: int) -> None:
+    def _on_key(self, window: object, key: int, scancode: int, action: int, mods: int) -> None:
         now = time.perf_counter_ns()
         if action not in (self._press, self._release):
             return  # auto-repeat

@@ -72,7 +72,7 @@ class PtyPort:
         """
         with self._lock:
             master, slave = self._master, self._slave
-            if master is None:
+            if master is None or slave is None:  # both are set together
                 return
             self._master = self._slave = None
             if os.path.lexists(self.path):

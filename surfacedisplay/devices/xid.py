@@ -88,7 +88,7 @@ class XidPad:
         self.path = path
         self.name = name
         self.timeout_s = timeout_s
-        self._serial = None
+        self._serial: serial.Serial | None = None
         self._buffer = bytearray()
         self.garbage_bytes = 0
         self.product_id = ""
@@ -101,29 +101,30 @@ class XidPad:
 
     def _open(self) -> None:
         try:
-            self._serial = serial.Serial(self.path, BAUD_RATE, timeout=0, write_timeout=self.timeout_s)
+            port = serial.Serial(self.path, BAUD_RATE, timeout=0, write_timeout=self.timeout_s)
         except (serial.SerialException, OSError) as error:
             raise DeviceError(f"cannot open XID pad at {self.path}: {error}") from None
+        self._serial = port
         self._buffer.clear()
         try:
-            reply = self._query(b"_c1", 5)
+            reply = self._query(port, b"_c1", 5)
             if reply != b"_xid0":
                 raise DeviceError(f"{self.path} is not an XID pad in XID mode (answered {reply!r} to _c1)")
-            self.product_id = self._query(b"_d2", 1).decode("ascii", "replace")
-            self.model_id = self._query(b"_d3", 1).decode("ascii", "replace")
+            self.product_id = self._query(port, b"_d2", 1).decode("ascii", "replace")
+            self.model_id = self._query(port, b"_d3", 1).decode("ascii", "replace")
         except DeviceError:
             self._close_port()
             raise
         self.connected = True
 
-    def _query(self, command: bytes, length: int) -> bytes:
+    def _query(self, port: serial.Serial, command: bytes, length: int) -> bytes:
         try:
-            self._serial.reset_input_buffer()
-            self._serial.write(command)
+            port.reset_input_buffer()
+            port.write(command)
             deadline = time.perf_counter() + self.timeout_s
             answer = bytearray()
             while len(answer) < length and time.perf_counter() < deadline:
-                chunk = self._serial.read(length - len(answer))
+                chunk = port.read(length - len(answer))
                 if chunk:
                     answer += chunk
                 else:
@@ -157,7 +158,7 @@ class XidPad:
 
     def reset_timer(self) -> None:
         """Reset the pad's reaction-time timer (``e5``): device times count from now."""
-        if not self.connected:
+        if not self.connected or self._serial is None:
             return
         try:
             self._serial.write(b"e5")
@@ -176,9 +177,11 @@ class XidPad:
                     return None
                 time.sleep(min(0.01, max(0.0, deadline - time.perf_counter())))
                 continue
+            port = self._serial
+            assert port is not None  # connected, or just reopened: the port is open
             try:
-                waiting = self._serial.in_waiting
-                chunk = self._serial.read(max(1, waiting))
+                waiting = port.in_waiting
+                chunk = port.read(max(1, waiting))
             except (serial.SerialException, OSError, TypeError):
                 self._lost()
                 continue

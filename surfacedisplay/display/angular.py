@@ -31,7 +31,9 @@ from surfacedisplay.errors import InputError
 N_QUADRIC_TERMS = 5
 
 
-def screen_plane_coordinates(theta_rad: np.ndarray, phi_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def screen_plane_coordinates(
+    theta_rad: np.ndarray | float, phi_rad: np.ndarray | float
+) -> tuple[np.ndarray, np.ndarray]:
     """Map view angles to the coordinates (u, v) of the quadric.
 
     Parameters
@@ -51,7 +53,7 @@ def screen_plane_coordinates(theta_rad: np.ndarray, phi_rad: np.ndarray) -> tupl
     return theta * np.cos(phi), theta * np.sin(phi)
 
 
-def quadric_design(theta_rad: np.ndarray, phi_rad: np.ndarray) -> np.ndarray:
+def quadric_design(theta_rad: np.ndarray | float, phi_rad: np.ndarray | float) -> np.ndarray:
     """Design matrix ``[1, u, v, u², v²]`` of the quadric.
 
     Returns
@@ -85,7 +87,7 @@ class AngularQuadric:
         coefficients.setflags(write=False)
         object.__setattr__(self, "coefficients", coefficients)
 
-    def __call__(self, theta_rad: np.ndarray, phi_rad: np.ndarray) -> np.ndarray:
+    def __call__(self, theta_rad: np.ndarray | float, phi_rad: np.ndarray | float) -> np.ndarray:
         """Evaluate at the given view angles.
 
         Returns
@@ -195,7 +197,7 @@ class FalloffModel:
         if not 0.0 < self.min_factor <= 1.0:
             raise InputError(f"fall-off: min_factor must be in (0, 1], got {self.min_factor}")
 
-    def __call__(self, theta_rad: np.ndarray, phi_rad: np.ndarray) -> np.ndarray:
+    def __call__(self, theta_rad: np.ndarray | float, phi_rad: np.ndarray | float) -> np.ndarray:
         """L_factor at the view angles (1 on axis, ≥ ``min_factor``)."""
         return np.maximum(self.quadric(theta_rad, phi_rad), self.min_factor)
 

@@ -240,7 +240,8 @@ def characterize(
     black_model, falloff, min_falloff = _fit_angles(data, black_on_axis)
     if headroom is None:
         headroom = min(1.0, math.floor(min_falloff * 100.0 + 1e-9) / 100.0)
-    model = DisplayModel(luts, matrix, black_model, falloff, headroom=headroom, gamut_policy=gamut_policy)
+    model = DisplayModel(luts, matrix, black_model, falloff, headroom=headroom,
+                         gamut_policy=GamutPolicy.parse(gamut_policy))
 
     on_axis = data.select("verification", on_axis=True)
     if not on_axis:

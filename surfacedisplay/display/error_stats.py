@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 @dataclass(frozen=True)
@@ -27,7 +28,7 @@ class ErrorStats:
     max: float
 
     @classmethod
-    def of(cls, delta_e: np.ndarray) -> ErrorStats:
+    def of(cls, delta_e: ArrayLike) -> ErrorStats:
         """Summarise an array of ΔE values."""
         values = np.ravel(np.asarray(delta_e, dtype=float))
         if values.size == 0:

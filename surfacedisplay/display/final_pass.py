@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from surfacedisplay.display.flare import FlareLights, LuminanceFunction, ScreenReflectance, screen_flare
 from surfacedisplay.display.gamut import GamutPolicy
@@ -79,7 +80,7 @@ class FinalPassResult:
         }
 
 
-def bayer_index(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+def bayer_index(rows: ArrayLike, cols: ArrayLike) -> np.ndarray:
     """8×8 Bayer index 0..63: bit-reverse of interleaved bits of (col ^ row) and row."""
     x = np.asarray(cols, dtype=np.int64) & 7
     y = np.asarray(rows, dtype=np.int64) & 7
@@ -155,8 +156,8 @@ def view_angles(
 
 def final_pass(
     xyz_target: np.ndarray,
-    theta_rad: np.ndarray,
-    phi_rad: np.ndarray,
+    theta_rad: np.ndarray | float,
+    phi_rad: np.ndarray | float,
     model: DisplayModel,
     *,
     flare_xyz: np.ndarray | None = None,
@@ -285,7 +286,7 @@ def shader_inputs(
             raise InputError(f"final pass: at most {MAX_FLARE_LIGHTS} flare lights, got {lights.n_lights}")
         pad = MAX_FLARE_LIGHTS - lights.n_lights
 
-        def vectors(array: np.ndarray) -> list[tuple[float, float, float]]:
+        def vectors(array: np.ndarray) -> list[tuple[float, ...]]:
             padded = np.concatenate([array, np.zeros((pad, 3))])
             return [tuple(float(v) for v in row) for row in padded]
 
@@ -296,7 +297,7 @@ def shader_inputs(
                 "sd_flare_light_position": vectors(lights.positions_m),
                 "sd_flare_light_normal": vectors(lights.plane_normal),
                 "sd_flare_light_weight": [float(v) for v in weights],
-                "sd_flare_light_xyz": vectors(lights.colour),  # type: ignore[arg-type]
+                "sd_flare_light_xyz": vectors(lights.colours),
             }
         )
     lut = np.ascontiguousarray(model.monotone_lut.T[None, :, :].astype(np.float32))

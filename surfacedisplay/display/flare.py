@@ -55,16 +55,40 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from scipy.integrate import quad
 
 from surfacedisplay.errors import InputError
 
+if TYPE_CHECKING:  # pragma: no cover
+    from surfacedisplay.geometry.rayplane import LightPlane
+
 #: g(cutoff) of the specular lobe: "negligible" beyond the cutoff.
 LOBE_EDGE_VALUE = 1e-3
 
 LuminanceFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+class MedianCutPoints(Protocol):
+    """What :meth:`FlareLights.from_median_cut` reads of median-cut lights.
+
+    A :class:`surfacedisplay.lighting.median_cut.MedianCutLights` has it (the
+    lighting package is a sibling of this one, so it is not imported).
+    """
+
+    @property
+    def position_m(self) -> np.ndarray | None:
+        """(N, 3) world positions of the lights; None without a light plane."""
+
+    @property
+    def luminance_sum_cd_m2(self) -> np.ndarray:
+        """(N,) summed luminance of each light's region."""
+
+    @property
+    def area_term_m2(self) -> float | None:
+        """Light area over the number of texels; None without a light plane."""
 
 
 @dataclass(frozen=True)
@@ -129,9 +153,9 @@ class FlareLights:
         if positions.shape != (n, 3):
             raise InputError(f"flare lights: positions_m must be (N, 3), got {positions.shape}")
         normal = np.asarray(self.plane_normal, dtype=float)
-        normal = np.broadcast_to(normal, (n, 3)).copy() if normal.shape in ((3,), (n, 3)) else None
-        if normal is None:
+        if normal.shape not in ((3,), (n, 3)):
             raise InputError("flare lights: plane_normal must be (3,) or (N, 3)")
+        normal = np.broadcast_to(normal, (n, 3)).copy()
         lengths = np.linalg.norm(normal, axis=-1)
         if np.any(lengths <= 0):
             raise InputError("flare lights: plane_normal must be non-zero")
@@ -157,7 +181,9 @@ class FlareLights:
         object.__setattr__(self, "colour", colour)
 
     @classmethod
-    def from_median_cut(cls, lights: object, plane_normal: np.ndarray, colour: np.ndarray | None = None) -> FlareLights:
+    def from_median_cut(
+        cls, lights: MedianCutPoints, plane_normal: np.ndarray, colour: np.ndarray | None = None
+    ) -> FlareLights:
         """Light points from :func:`surfacedisplay.lighting.median_cut.median_cut` output.
 
         Parameters
@@ -170,8 +196,7 @@ class FlareLights:
         colour
             (K,) or (N, K) colour per unit luminance; None for luminance only.
         """
-        position = getattr(lights, "position_m", None)
-        area = getattr(lights, "area_term_m2", None)
+        position, area = lights.position_m, lights.area_term_m2
         if position is None or area is None:
             raise InputError("flare lights: the median-cut lights need a light plane (positions and area term)")
         return cls(position, plane_normal, lights.luminance_sum_cd_m2, area, colour)
@@ -182,9 +207,16 @@ class FlareLights:
         return int(self.positions_m.shape[0])
 
     @property
+    def colours(self) -> np.ndarray:
+        """(N, K) colour per unit luminance (``colour`` after construction: ones, K = 1, when none was given)."""
+        colour = self.colour
+        assert colour is not None  # __post_init__ stores an (N, K) array
+        return colour
+
+    @property
     def n_components(self) -> int:
         """K, the number of colour components."""
-        return int(self.colour.shape[1])  # type: ignore[union-attr]
+        return int(self.colours.shape[1])
 
 
 @dataclass(frozen=True)
@@ -247,7 +279,7 @@ def illuminance(lights: FlareLights, points_m: np.ndarray, surface_normal: np.nd
     ``E = Σ L_n (N_surf · I_n)(N_light · −I_n) / d_n² · (A/P)``.
     """
     _, cos_screen, solid_angle = _light_geometry(lights, points_m, surface_normal)
-    return (lights.luminance_cd_m2 * solid_angle * cos_screen) @ lights.colour
+    return (lights.luminance_cd_m2 * solid_angle * cos_screen) @ lights.colours
 
 
 def diffuse_flare(
@@ -287,10 +319,10 @@ def specular_flare_from_lights(
     cos_delta = np.clip(np.sum(direction * mirror, axis=-1), -1.0, 1.0)
     kernel = reflectance.specular_kernel(np.arccos(cos_delta))
     weights = kernel * lights.luminance_cd_m2 * solid_angle
-    return weights @ lights.colour
+    return weights @ lights.colours
 
 
-def plane_luminance_function(image: np.ndarray, plane: object) -> LuminanceFunction:
+def plane_luminance_function(image: np.ndarray, plane: LightPlane) -> LuminanceFunction:
     """``luminance_at`` of a light image mapped on a light rectangle (nearest texel).
 
     Parameters
@@ -314,7 +346,7 @@ def plane_luminance_function(image: np.ndarray, plane: object) -> LuminanceFunct
     normal = np.asarray(plane.normal, dtype=float)
 
     def luminance_at(origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
-        hit = plane.intersect(origins, directions)  # type: ignore[attr-defined]
+        hit = plane.intersect(origins, directions)
         facing = np.asarray(directions, dtype=float) @ normal < 0.0
         seen = hit.inside & facing
         col = np.clip((hit.a * width).astype(int), 0, width - 1)

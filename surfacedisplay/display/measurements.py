@@ -25,6 +25,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from surfacedisplay.errors import InputError
 
@@ -155,7 +156,7 @@ class MeasurementSet:
         return cls(items, input_bits=int(data.get("input_bits", 10)))
 
 
-def quantised_drive(values: Sequence[float], input_bits: int) -> tuple[float, float, float]:
+def quantised_drive(values: ArrayLike, input_bits: int) -> tuple[float, float, float]:
     """Drive levels rounded to the framebuffer's grid."""
     levels = (1 << int(input_bits)) - 1
     array = np.round(np.clip(np.asarray(values, dtype=float), 0.0, 1.0) * levels) / levels
@@ -219,9 +220,9 @@ def standard_plan(
     levels = np.linspace(0.0, 1.0, ramp_levels)
     for channel, group in enumerate(RAMP_GROUPS):
         for level in levels:
-            drive = np.zeros(3)
-            drive[channel] = level
-            q = quantised_drive(drive, input_bits)
+            ramp_drive = np.zeros(3)
+            ramp_drive[channel] = level
+            q = quantised_drive(ramp_drive, input_bits)
             plan.append(PlannedPatch(group, f"{q[channel]:.6f}", q))
     for level in levels:
         q = quantised_drive([level] * 3, input_bits)
@@ -241,6 +242,6 @@ def standard_plan(
                 plan.append(PlannedPatch("angular", label, quantised_drive(drive, input_bits), theta, phi))
             if theta == max_theta and theta > 0:
                 for index in range(verification_per_extreme_view):
-                    drive = quantised_drive(rng.random(3), input_bits)
-                    plan.append(PlannedPatch("verification", f"x{index:03d}", drive, theta, phi))
+                    random_drive = quantised_drive(rng.random(3), input_bits)
+                    plan.append(PlannedPatch("verification", f"x{index:03d}", random_drive, theta, phi))
     return plan

@@ -29,7 +29,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -91,6 +92,9 @@ class DisplayModel:
     falloff: FalloffModel
     headroom: float = 0.8
     gamut_policy: GamutPolicy = GamutPolicy.CLIP
+    # derived in __post_init__ (not arguments, not compared): M⁻¹ and the strictly increasing LUTs
+    _inverse_matrix: np.ndarray = field(init=False, repr=False, compare=False)
+    _monotone_lut: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         lut = validate_lut(self.lut, where="display model lut")
@@ -124,12 +128,12 @@ class DisplayModel:
     @property
     def inverse_matrix(self) -> np.ndarray:
         """M⁻¹: XYZ above black to on-axis scalars."""
-        return self._inverse_matrix  # type: ignore[attr-defined]
+        return self._inverse_matrix
 
     @property
     def monotone_lut(self) -> np.ndarray:
         """(3, 2048) strictly increasing LUTs the inverse uses."""
-        return self._monotone_lut  # type: ignore[attr-defined]
+        return self._monotone_lut
 
     @property
     def luminance_weights(self) -> np.ndarray:
@@ -144,7 +148,7 @@ class DisplayModel:
         """XYZ of the brightest white the model shows the same from every view (headroom · M · 1 + K)."""
         return self.headroom * self.primary_matrix_xyz.sum(axis=1) + self.black_xyz(theta_rad, phi_rad)
 
-    def with_settings(self, **changes: object) -> DisplayModel:
+    def with_settings(self, **changes: Any) -> DisplayModel:
         """A copy with some fields changed (for example ``headroom`` or ``gamut_policy``)."""
         return dataclasses.replace(self, **changes)
 

@@ -49,6 +49,7 @@ class PatchWindow:
         glfw.swap_interval(1)
         self._glfw = glfw
         self._window = window
+        self._open = True
         self._context = moderngl.create_context()
         granted = self._context.screen.bits
         self.bits = int(min(granted["red"], granted["green"], granted["blue"]))
@@ -56,7 +57,7 @@ class PatchWindow:
 
     def show(self, drive: tuple[float, float, float]) -> None:
         """Fill the screen with the drive levels (normalised) and present it."""
-        if self._window is None:
+        if not self._open:
             raise DeviceError("patch window: already closed")
         red, green, blue = (float(v) for v in drive)
         self._context.screen.use()
@@ -70,7 +71,7 @@ class PatchWindow:
 
     def close(self) -> None:
         """Close the window."""
-        if self._window is not None:
+        if self._open:
             self._glfw.destroy_window(self._window)
-            self._window = None
+            self._open = False
             self._glfw.terminate()

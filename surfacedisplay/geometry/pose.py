@@ -128,10 +128,10 @@ class DisplayPose:
             value.setflags(write=False)
             object.__setattr__(self, name, value)
         for name in ("pitch_rad", "roll_rad"):
-            value = float(getattr(self, name))
-            if not np.isfinite(value):
+            angle = float(getattr(self, name))
+            if not np.isfinite(angle):
                 raise InputError(f"DisplayPose.{name} must be finite")
-            object.__setattr__(self, name, value)
+            object.__setattr__(self, name, angle)
 
     @classmethod
     def from_gravity(

@@ -118,7 +118,7 @@ def fluorescent_image(
     """
     a, b = _texel_centres_ab(shape)
     sigma = blur_m / length_b_m
-    bands = sum(np.exp(-0.5 * ((b - tb) / sigma) ** 2) for tb in tube_b)
+    bands = sum((np.exp(-0.5 * ((b - tb) / sigma) ** 2) for tb in tube_b), np.zeros_like(b))
     across = 0.15 + bands
     along = 0.6 + 0.4 * _smooth_window(a, 0.12)
     return across[:, None] * along[None, :] * _panel_frame(a, b)

@@ -62,6 +62,23 @@ class MedianCutLights:
         """n, the number of lights."""
         return int(self.luminance_sum_cd_m2.shape[0])
 
+    @property
+    def texel_counts(self) -> np.ndarray:
+        """(n,) the number of texels in each light's region (float)."""
+        return np.array([(r1 - r0) * (c1 - c0) for r0, r1, c0, c1 in self.regions], dtype=float)
+
+    def placement(self) -> tuple[np.ndarray, float]:
+        """``(position_m, area_term_m2)`` of lights cut on a light plane.
+
+        Raises
+        ------
+        InputError
+            When the lights were cut without a plane.
+        """
+        if self.position_m is None or self.area_term_m2 is None:
+            raise InputError("median-cut lights: cut without a light plane, they have no world positions")
+        return self.position_m, self.area_term_m2
+
 
 def _summed_area(image: np.ndarray) -> np.ndarray:
     table = np.zeros((image.shape[0] + 1, image.shape[1] + 1))

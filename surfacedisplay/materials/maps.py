@@ -154,7 +154,8 @@ class MaterialMaps:
     rho_d: np.ndarray
     rho_s: np.ndarray
     alpha: np.ndarray
-    height_m: np.ndarray | None = None
+    # None (the default) means flat: __post_init__ stores (H, W) zeros, so the attribute is always an array.
+    height_m: np.ndarray = None  # type: ignore[assignment]  # the dataclass's None default, replaced on construction
     rho_d_spectral: SpectralMap | None = None
     rho_s_spectral: SpectralMap | None = None
 
@@ -227,6 +228,7 @@ class MaterialMaps:
         """
         shape = rho_d_spectral.shape
         rho_d = rho_d_spectral.to_channels(basis)
+        height = np.zeros(shape) if height_m is None else height_m
         if isinstance(rho_s, SpectralMap):
             rho_s_channels = rho_s.to_channels(basis)
             rho_s_spectral = rho_s
@@ -238,7 +240,7 @@ class MaterialMaps:
             rho_d=rho_d,
             rho_s=rho_s_channels,
             alpha=np.broadcast_to(np.asarray(alpha, dtype=float), shape),
-            height_m=height_m,
+            height_m=height,
             rho_d_spectral=rho_d_spectral,
             rho_s_spectral=rho_s_spectral,
         )

@@ -189,10 +189,10 @@ def render_components(scene: Scene) -> BruteComponents:
             out_s[sel] = lobe_s
         e[idx] = out_e
         s[idx] = out_s
-    e = e.reshape(h, w)
-    s = s.reshape(h, w)
-    xyz = diffuse_xyz * (e / np.pi)[..., None] + specular_xyz * s[..., None]
-    return BruteComponents(illuminance_lx=e, specular=s, xyz=xyz)
+    illuminance = e.reshape(h, w)
+    specular = s.reshape(h, w)
+    xyz = diffuse_xyz * (illuminance / np.pi)[..., None] + specular_xyz * specular[..., None]
+    return BruteComponents(illuminance_lx=illuminance, specular=specular, xyz=xyz)
 
 
 def render(scene: Scene) -> np.ndarray:

@@ -463,7 +463,8 @@ def render_components(scene: Scene, all_estimates: bool = False) -> RenderCompon
         return _pack(out, xyz, h, w)
     settings = scene.settings
     lights = scene.lights
-    texels = np.array([(r1 - r0) * (c1 - c0) for r0, r1, c0, c1 in lights.regions], dtype=float)
+    texels = lights.texel_counts
+    positions_m, area_term_m2 = lights.placement()
     points = scene.surface_points_m.reshape(-1, 3)
     normals = scene.normals_world.reshape(-1, 3)
     view = scene.view_dirs.reshape(-1, 3)
@@ -478,7 +479,7 @@ def render_components(scene: Scene, all_estimates: bool = False) -> RenderCompon
             continue
         p, n, wo, alpha = points[idx], normals[idx], view[idx], alpha_all[idx]
         rows, cols = rows_all[idx], cols_all[idx]
-        wi, g = median_cut_terms(p, n, lights.position_m, lights.luminance_sum_cd_m2, texels, lights.area_term_m2,
+        wi, g = median_cut_terms(p, n, positions_m, lights.luminance_sum_cd_m2, texels, area_term_m2,
                                  scene.source.plane.normal)
         g = g * shadow_mask(scene, wi, rows, cols)
         e = diffuse_median_cut(g)

@@ -82,11 +82,11 @@ def as_spectrum(values: Any, wavelengths: Any = None, *, name: str = "spectrum")
         unsorted wavelength axis.
     """
     if isinstance(values, colour.MultiSpectralDistributions):
-        aligned = values.copy().align(spectral_shape(), extrapolator_kwargs={"method": "Constant"})
-        return _clip_interpolation(_check_values(np.asarray(values.values, float), name), aligned.values.T)
+        aligned_msds = values.copy().align(spectral_shape(), extrapolator_kwargs={"method": "Constant"})
+        return _clip_interpolation(_check_values(np.asarray(values.values, float), name), aligned_msds.values.T)
     if isinstance(values, colour.SpectralDistribution):
-        aligned = values.copy().align(spectral_shape(), extrapolator_kwargs={"method": "Constant"})
-        return _clip_interpolation(_check_values(np.asarray(values.values, float), name), aligned.values)
+        aligned_sd = values.copy().align(spectral_shape(), extrapolator_kwargs={"method": "Constant"})
+        return _clip_interpolation(_check_values(np.asarray(values.values, float), name), aligned_sd.values)
 
     array = np.asarray(values, dtype=float)
     if array.ndim == 0:

@@ -28,7 +28,8 @@ def create_headless_context():
     import moderngl  # noqa: PLC0415 - optional heavy dependency (moderngl)
 
     try:
-        return moderngl.create_standalone_context(backend="egl", require=REQUIRED_GL)
+        # moderngl's stub types each **settings value as a dict; backend is a string in its documentation
+        return moderngl.create_standalone_context(backend="egl", require=REQUIRED_GL)  # type: ignore[arg-type]
     except Exception as error:  # noqa: BLE001 - glcontext raises plain Exceptions
         raise DeviceError(
             f"cannot create a headless OpenGL {GL_MAJOR}.{GL_MINOR} context through EGL ({error})"

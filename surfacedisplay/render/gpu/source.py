@@ -172,7 +172,7 @@ class _Expression:
             match = _TOKEN.match(text, position)
             if match is None:
                 raise InputError(f"shader: cannot evaluate #if {text!r} (only integers, defined and C operators)")
-            self.tokens.append(match.group(match.lastindex))
+            self.tokens.append(match.group().lstrip())  # the one token group that matched
             position = match.end()
         self.position = 0
 

@@ -171,11 +171,12 @@ def light_records(lights: MedianCutLights, screen_centre_m: np.ndarray) -> np.nd
     numpy.ndarray
         (n, 8) float32, C order (std430 ``vec4`` pairs).
     """
-    texels = np.array([(r1 - r0) * (c1 - c0) for r0, r1, c0, c1 in lights.regions], dtype=float)
+    texels = lights.texel_counts
+    positions_m, area_term_m2 = lights.placement()
     records = np.zeros((lights.count, 8))
-    records[:, 0:3] = lights.position_m - np.asarray(screen_centre_m, dtype=float)
+    records[:, 0:3] = positions_m - np.asarray(screen_centre_m, dtype=float)
     records[:, 3] = lights.luminance_sum_cd_m2 / texels
-    records[:, 4] = texels * lights.area_term_m2
+    records[:, 4] = texels * area_term_m2
     return np.ascontiguousarray(records, dtype=np.float32)
 
 
