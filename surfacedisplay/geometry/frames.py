@@ -94,10 +94,9 @@ class Frame:
         rotation = np.array(self.rotation, dtype=float).reshape(3, 3)
         if not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-9) or np.linalg.det(rotation) < 0:
             raise ValueError("Frame.rotation must be a proper rotation matrix")
-        origin.setflags(write=False)
-        rotation.setflags(write=False)
-        object.__setattr__(self, "origin_m", origin)
-        object.__setattr__(self, "rotation", rotation)
+        for name, array in (("origin_m", origin), ("rotation", rotation)):
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
 
     @classmethod
     def world(cls) -> Frame:

@@ -212,10 +212,9 @@ class LightSource:
         if spectrum.shape != (81,) or not np.all(np.isfinite(spectrum)) or np.any(spectrum < 0):
             raise InputError(f"source {self.name!r}: spectrum must be 81 finite non-negative values")
         image = as_light_image(self.luminance_cd_m2, f"source {self.name!r}: luminance image")
-        spectrum.setflags(write=False)
-        image.setflags(write=False)
-        object.__setattr__(self, "spectrum", spectrum)
-        object.__setattr__(self, "luminance_cd_m2", image)
+        for name, array in (("spectrum", spectrum), ("luminance_cd_m2", image)):
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
 
     @property
     def is_off(self) -> bool:

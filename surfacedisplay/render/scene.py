@@ -90,7 +90,7 @@ class Scene:
 
     # -- loading ---------------------------------------------------------------------
     @classmethod
-    def from_yaml(cls, path: str | Path) -> Scene:
+    def from_yaml(cls, path: str | Path, source: str | None = None) -> Scene:
         """Load a scene description (see :mod:`surfacedisplay.render.scene_yaml`).
 
         Parameters
@@ -98,6 +98,8 @@ class Scene:
         path
             A YAML file, or the name of a scene shipped in
             ``surfacedisplay/render/scenes`` (with or without ``.yaml``).
+        source
+            Override of the active source.
 
         Returns
         -------
@@ -108,7 +110,7 @@ class Scene:
         surfacedisplay.config.errors.ConfigError
             One line naming the file, line, column and field.
         """
-        return cls(**read_scene(path)._asdict())
+        return cls(**read_scene(path, source)._asdict())
 
     def with_(self, **changes: Any) -> Scene:
         """A copy with fields replaced (caches are not carried over)."""
@@ -184,22 +186,5 @@ class Scene:
 
 
 def load_scene(path: str | Path, source: str | None = None) -> Scene:
-    """Build a :class:`Scene` from a YAML file (see :mod:`surfacedisplay.render.scene_yaml`).
-
-    Parameters
-    ----------
-    path
-        Scene file or shipped scene name.
-    source
-        Override of the active source.
-
-    Returns
-    -------
-    Scene
-
-    Raises
-    ------
-    surfacedisplay.config.errors.ConfigError
-        One line naming the file, line, column and field.
-    """
-    return Scene(**read_scene(path, source)._asdict())
+    """:meth:`Scene.from_yaml` as a function: the scene of a YAML file or shipped scene name."""
+    return Scene.from_yaml(path, source)
