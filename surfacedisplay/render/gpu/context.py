@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from surfacedisplay.errors import DeviceError
+
+if TYPE_CHECKING:  # pragma: no cover
+    import moderngl
 
 #: The OpenGL version the shaders are written for (SSBOs, bitfieldReverse, texelFetch): 4.3 core.
 GL_MAJOR, GL_MINOR = 4, 3
@@ -10,7 +15,7 @@ GL_MAJOR, GL_MINOR = 4, 3
 REQUIRED_GL = GL_MAJOR * 100 + GL_MINOR * 10
 
 
-def create_headless_context():
+def create_headless_context() -> moderngl.Context:
     """A standalone EGL context (OpenGL 4.3 core or later), no window.
 
     Works on Mesa's llvmpipe (software) and on GPU drivers that ship EGL
@@ -36,7 +41,7 @@ def create_headless_context():
         ) from None
 
 
-def describe(ctx) -> dict[str, str]:
+def describe(ctx: moderngl.Context) -> dict[str, str]:
     """``GL_RENDERER``, ``GL_VENDOR`` and ``GL_VERSION`` of a context."""
     info = ctx.info
     return {key: str(info.get(key, "")) for key in ("GL_RENDERER", "GL_VENDOR", "GL_VERSION")}

@@ -24,7 +24,7 @@ error, never a silent no-op.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from surfacedisplay.config.suggest import did_you_mean
 from surfacedisplay.errors import InputError
@@ -36,6 +36,9 @@ from surfacedisplay.render.gpu.source import (
     numbered,
     uniforms_anywhere,
 )
+
+if TYPE_CHECKING:  # pragma: no cover
+    import moderngl
 
 #: The vertex shader of every pass: one triangle over the viewport.
 VERTEX_ENTRY = "fullscreen.vert.glsl"
@@ -76,7 +79,7 @@ class FullscreenPass:
 
     def __init__(
         self,
-        ctx: Any,
+        ctx: moderngl.Context,
         entry: str,
         defines: Mapping[str, object] | None = None,
         allowed: Iterable[str] = (),
@@ -92,7 +95,9 @@ class FullscreenPass:
         self.uniforms = frozenset(declared)
         self.known = uniforms_anywhere(entry) | self.uniforms
         self.program = build_program(ctx, compose(VERTEX_ENTRY), self.source, self.label)
-        active = {name for name in self.program if isinstance(self.program[name], moderngl.Uniform)}
+        members = {name: self.program[name] for name in self.program}
+        self._active = {name: member for name, member in members.items() if isinstance(member, moderngl.Uniform)}
+        active = set(self._active)
         undeclared = sorted(active - self.uniforms)
         if undeclared:
             self.program.release()
@@ -145,7 +150,7 @@ class FullscreenPass:
         """
         for name, value in values.items():
             if self.uses(name) and name not in self.optimised_out:
-                self.program[name].value = value
+                self._active[name].value = value
 
     def draw(self) -> None:
         """Draw the full-screen triangle into the bound framebuffer and viewport."""

@@ -31,9 +31,9 @@ from __future__ import annotations
 
 import contextlib
 import functools
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Concatenate, Generic, NamedTuple, ParamSpec, TypeVar
 
 import numpy as np
 
@@ -47,6 +47,8 @@ from surfacedisplay.render.gpu.context import create_headless_context, describe
 from surfacedisplay.render.gpu.final import final_pass_inputs
 from surfacedisplay.render.gpu.program import FullscreenPass
 from surfacedisplay.render.gpu.uploads import (
+    HorizonTexture,
+    PyramidTexture,
     SurfaceTextures,
     check_map_dtype,
     nearest_sampling,
@@ -58,8 +60,16 @@ from surfacedisplay.render.gpu.uploads import (
 from surfacedisplay.render.gpu.variants import KNOWN_DEFINES, Variant, variant_for
 
 if TYPE_CHECKING:  # pragma: no cover
+    import moderngl
+
     from surfacedisplay.display.model import DisplayModel
+    from surfacedisplay.lighting import MedianCutLights
+    from surfacedisplay.materials import HorizonMap
     from surfacedisplay.render.scene import Scene
+
+T = TypeVar("T")
+P = ParamSpec("P")
+R = TypeVar("R")
 
 #: Texture units of the surface pass's samplers.
 SURFACE_SAMPLERS = {
@@ -76,7 +86,7 @@ SURFACE_SAMPLERS = {
 FINAL_SAMPLERS = {"u_xyz": 0, "sd_lut": 1}
 
 
-class _Slot:
+class _Slot(Generic[T]):
     """Holds one GPU resource built from some objects; rebuilt when they change.
 
     Keys are compared element by element: objects by identity, plain values
@@ -87,7 +97,7 @@ class _Slot:
 
     def __init__(self) -> None:
         self.key: tuple | None = None
-        self.value: Any = None
+        self.value: T | None = None
 
     @staticmethod
     def _same(a: object, b: object) -> bool:
@@ -95,17 +105,20 @@ class _Slot:
             return type(a) is type(b) and a == b
         return a is b
 
-    def get(self, key: tuple, build: Callable[[], Any]) -> Any:
-        if self.key is not None and len(key) == len(self.key) and all(self._same(a, b) for a, b in zip(key, self.key)):
+    def get(self, key: tuple, build: Callable[[], T]) -> T:
+        if (self.value is not None and self.key is not None and len(key) == len(self.key)
+                and all(self._same(a, b) for a, b in zip(key, self.key))):
             return self.value
         self.release()
-        self.value = build()
+        value = build()
+        self.value = value
         self.key = key
-        return self.value
+        return value
 
     def release(self) -> None:
-        if self.value is not None and hasattr(self.value, "release"):
-            self.value.release()
+        release = getattr(self.value, "release", None)  # GPU resources have one; lights and variants do not
+        if release is not None:
+            release()
         self.key = None
         self.value = None
 
@@ -132,7 +145,7 @@ class GpuCounts:
     output_bits: int
 
 
-def _current_context(method):
+def _current_context(method: Callable[Concatenate[GpuRenderer, P], R]) -> Callable[Concatenate[GpuRenderer, P], R]:
     """Run a method with the renderer's own context current (headless contexts only).
 
     Several standalone EGL contexts may live in one process; whichever was
@@ -142,14 +155,14 @@ def _current_context(method):
     """
 
     @functools.wraps(method)
-    def wrapper(self, *args, **kwargs):
+    def wrapper(self: GpuRenderer, *args: P.args, **kwargs: P.kwargs) -> R:
         with self._activated():
             return method(self, *args, **kwargs)
 
     return wrapper
 
 
-def final_pass_program(ctx) -> FullscreenPass:
+def final_pass_program(ctx: moderngl.Context) -> FullscreenPass:
     """The display's final pass (``final_pass.frag.glsl``) on a context, its samplers on :data:`FINAL_SAMPLERS`.
 
     Parameters
@@ -164,6 +177,17 @@ def final_pass_program(ctx) -> FullscreenPass:
     shader = FullscreenPass(ctx, "final_pass.frag.glsl")
     shader.set(FINAL_SAMPLERS)
     return shader
+
+
+class _SceneResources(NamedTuple):
+    """What the surface pass binds for a scene (uploaded or cached by the renderer)."""
+
+    surface: SurfaceTextures
+    horizon: HorizonTexture | None
+    pyramid: PyramidTexture
+    lights: MedianCutLights
+    light_buffer: moderngl.Buffer
+    mask: moderngl.Texture
 
 
 def _check_size(size: tuple[int, int] | None) -> tuple[int, int] | None:
@@ -219,7 +243,7 @@ class GpuRenderer:
 
     def __init__(
         self,
-        ctx=None,
+        ctx: moderngl.Context | None = None,
         size: tuple[int, int] | None = None,
         *,
         map_dtype: str = "f4",
@@ -236,23 +260,23 @@ class GpuRenderer:
         self.after_pass = after_pass
         self._programs: dict[Variant, FullscreenPass] = {}
         self._final_program: FullscreenPass | None = None
-        self._surface = _Slot()
-        self._horizon = _Slot()
-        self._pyramid = _Slot()
-        self._lights = _Slot()
-        self._lut = _Slot()
-        self._mask = _Slot()
-        self._variant = _Slot()
-        self._fis_buffer = _Slot()
-        self._light_buffer: Any = None
-        self._targets: dict[tuple[int, int], Any] = {}
-        self._final_targets: dict[tuple[int, int], Any] = {}
+        self._surface: _Slot[SurfaceTextures] = _Slot()
+        self._horizon: _Slot[HorizonTexture] = _Slot()
+        self._pyramid: _Slot[PyramidTexture] = _Slot()
+        self._lights: _Slot[MedianCutLights] = _Slot()
+        self._lut: _Slot[moderngl.Texture] = _Slot()
+        self._mask: _Slot[moderngl.Texture] = _Slot()
+        self._variant: _Slot[Variant] = _Slot()
+        self._fis_buffer: _Slot[moderngl.Buffer] = _Slot()
+        self._light_buffer: moderngl.Buffer | None = None
+        self._targets: dict[tuple[int, int], tuple[moderngl.Texture, moderngl.Framebuffer]] = {}
+        self._final_targets: dict[tuple[int, int], tuple[moderngl.Texture, moderngl.Texture, moderngl.Framebuffer]] = {}
         with self._activated():
             self._dummy_mask = upload_mask(self.ctx, np.ones((1, 1), dtype=bool))
             self._info = describe(self.ctx)
 
     # -- lifetime -------------------------------------------------------------------------
-    def activate(self):
+    def activate(self) -> contextlib.AbstractContextManager[None]:
         """Context manager making the renderer's context current (re-entrant).
 
         Use it, not ``with renderer.ctx:``, to create GL objects of your own
@@ -262,7 +286,7 @@ class GpuRenderer:
         return self._activated()
 
     @contextlib.contextmanager
-    def _activated(self):
+    def _activated(self) -> Iterator[None]:
         # glcontext keeps one saved context per context object, so nested
         # enters would un-current it on the inner exit: enter only once.
         if not self._activates or self._released or self._depth > 0:
@@ -300,9 +324,9 @@ class GpuRenderer:
                  self._variant)
         for slot in slots:
             slot.release()
-        for resource in [self._light_buffer, self._dummy_mask, self._final_program]:
-            if resource is not None:
-                resource.release()
+        for owned in [self._light_buffer, self._dummy_mask, self._final_program]:
+            if owned is not None:
+                owned.release()
         for texture, framebuffer in self._targets.values():
             framebuffer.release()
             texture.release()
@@ -368,7 +392,7 @@ class GpuRenderer:
         return self._variant.get((scene.surface, scene.source, scene.basis, scene.settings), lambda: variant_for(scene))
 
     # -- data ------------------------------------------------------------------------------
-    def _horizon_map(self, scene: Scene):
+    def _horizon_map(self, scene: Scene) -> HorizonMap | None:
         """The map the SHADOWS code tests against.
 
         The scene's, or that of its flat height map; None with shadows off.
@@ -384,7 +408,7 @@ class GpuRenderer:
         return self._surface.get((scene.surface, self.map_dtype),
                                  lambda: upload_surface(self.ctx, scene.surface, self.map_dtype))
 
-    def _scene_resources(self, scene: Scene, variant: Variant, use_mask: bool) -> dict:
+    def _scene_resources(self, scene: Scene, variant: Variant, use_mask: bool) -> _SceneResources:
         surface = self._uploaded_surface(scene)
         horizon = None
         if Effect.SHADOWS in variant.effects:
@@ -402,7 +426,7 @@ class GpuRenderer:
             self._light_buffer = self.ctx.buffer(reserve=MAX_LIGHTS * 32)
         self._light_buffer.write(records.tobytes())
         mask = self._mask.get((scene,), lambda: upload_mask(self.ctx, scene.seen)) if use_mask else self._dummy_mask
-        return {"surface": surface, "horizon": horizon, "pyramid": pyramid, "lights": lights, "mask": mask}
+        return _SceneResources(surface, horizon, pyramid, lights, self._light_buffer, mask)
 
     def _checked_variant(self, scene: Scene, variant: Variant | None) -> Variant:
         needed = self.variant_for(scene)
@@ -423,7 +447,7 @@ class GpuRenderer:
             )
         return variant
 
-    def _surface_pass(self, scene: Scene, framebuffer, variant: Variant, exposure: float) -> None:
+    def _surface_pass(self, scene: Scene, framebuffer: moderngl.Framebuffer, variant: Variant, exposure: float) -> None:
         """Draw the surface pass into a framebuffer (cleared to zero first)."""
         framebuffer.use()
         framebuffer.clear(0.0, 0.0, 0.0, 0.0)
@@ -434,31 +458,32 @@ class GpuRenderer:
         distance, use_mask = uni.seen_test(scene, self._surface_height_range(scene))
         resources = self._scene_resources(scene, variant, use_mask)
         values = uni.frame_uniforms(scene, (width, height), use_mask, distance, exposure)
-        values["u_light_count"] = resources["lights"].count
-        horizon = resources["horizon"]
+        values["u_light_count"] = resources.lights.count
+        horizon = resources.horizon
         if horizon is not None:
             values["u_horizon_sectors"] = horizon.sectors
             values["u_shadows_on"] = 1 if scene.settings.shadows else 0
-        pyramid = resources["pyramid"]
+        pyramid = resources.pyramid
         values["u_pyramid_max_level"] = pyramid.max_level
         values["u_pyramid_texel_size"] = (1.0 / pyramid.texture.width, 1.0 / pyramid.texture.height)
         values["u_pyramid_image_texels"] = tuple(float(v) for v in pyramid.image_texels)
         shader.set(values)
-        surface = resources["surface"]
-        textures = {
+        surface = resources.surface
+        textures: dict[str, moderngl.Texture | moderngl.TextureArray] = {
             "u_height": surface.height,
             "u_rho_d": surface.rho_d,
             "u_rho_s": surface.rho_s,
             "u_alpha": surface.alpha,
             "u_normal": surface.normal,
             "u_pyramid": pyramid.texture,
-            "u_horizon": None if horizon is None else horizon.texture,
-            "u_seen_mask": resources["mask"],
+            "u_seen_mask": resources.mask,
         }
+        if horizon is not None:  # uploaded exactly when the variant has SHADOWS, the code that reads it
+            textures["u_horizon"] = horizon.texture
         for name, texture in textures.items():
             if shader.uses(name):
                 texture.use(location=SURFACE_SAMPLERS[name])
-        self._light_buffer.bind_to_uniform_block(binding=LIGHTS_BINDING)
+        resources.light_buffer.bind_to_uniform_block(binding=LIGHTS_BINDING)
         if Effect.NARROW_LOBES in variant.effects:
             samples = scene.settings.fis_samples
             if samples > MAX_FIS_SAMPLES:
@@ -468,7 +493,7 @@ class GpuRenderer:
         self.ctx.viewport = (0, 0, width, height)
         shader.draw()
 
-    def _samples_buffer(self, n_samples: int):
+    def _samples_buffer(self, n_samples: int) -> moderngl.Buffer:
         buffer = self.ctx.buffer(reserve=MAX_FIS_SAMPLES * 16)
         buffer.write(uni.fis_sample_terms(n_samples).tobytes())
         return buffer
@@ -477,7 +502,7 @@ class GpuRenderer:
         surface = self._uploaded_surface(scene)
         return surface.height_range_m
 
-    def _target(self, size: tuple[int, int]):
+    def _target(self, size: tuple[int, int]) -> tuple[moderngl.Texture, moderngl.Framebuffer]:
         if size not in self._targets:
             texture = self.ctx.texture(size, 4, dtype="f4")
             self._targets[size] = (texture, self.ctx.framebuffer(color_attachments=[texture]))
@@ -494,7 +519,7 @@ class GpuRenderer:
     def draw(
         self,
         scene: Scene,
-        framebuffer,
+        framebuffer: moderngl.Framebuffer,
         *,
         variant: Variant | None = None,
         exposure: float = 1.0,
@@ -529,8 +554,8 @@ class GpuRenderer:
         if display is None:
             self._surface_pass(scene, framebuffer, variant, exposure)
             return
-        size = tuple(framebuffer.size)
-        xyz_texture, xyz_framebuffer = self._target(size)
+        width, height = framebuffer.size
+        xyz_texture, xyz_framebuffer = self._target((width, height))
         self._surface_pass(scene, xyz_framebuffer, variant, exposure)
         if self.after_pass is not None:
             self.after_pass()
@@ -570,7 +595,8 @@ class GpuRenderer:
             self._final_program = final_pass_program(self.ctx)
         return self._final_program
 
-    def _final_pass(self, scene, xyz_texture, framebuffer, display, output_bits, dither, flare) -> None:
+    def _final_pass(self, scene: Scene, xyz_texture: moderngl.Texture, framebuffer: moderngl.Framebuffer,
+                    display: DisplayModel, output_bits: int, dither: bool | None, flare: bool) -> None:
         program = self._final_program_get()
         width, height = framebuffer.size
         inputs = final_pass_inputs(scene, display, output_bits=output_bits, dither=dither, viewport_height=height,
@@ -578,7 +604,7 @@ class GpuRenderer:
         program.set(inputs.uniforms)
         program.set(uni.final_pass_geometry(scene, (width, height)))
 
-        def build_lut():
+        def build_lut() -> moderngl.Texture:
             texture = self.ctx.texture((inputs.lut_texture.shape[1], 1), 3, inputs.lut_texture.tobytes(), dtype="f4")
             nearest_sampling(texture)
             return texture
@@ -629,7 +655,7 @@ class GpuRenderer:
         self._final_pass(scene, xyz_texture, framebuffer, display, output_bits, dither, flare)
         w, h = size
 
-        def read(texture) -> np.ndarray:
+        def read(texture: moderngl.Texture) -> np.ndarray:
             return np.frombuffer(texture.read(), dtype=np.float32).reshape(h, w, 4)[::-1]
 
         levels = float((1 << int(output_bits)) - 1)

@@ -25,11 +25,15 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Mapping
 from importlib import resources
+from typing import TYPE_CHECKING
 
 from surfacedisplay.config.suggest import did_you_mean
 from surfacedisplay.errors import InputError, SurfaceDisplayError
 from surfacedisplay.render.gpu.constants import SHADER_CONSTANTS, glsl_literal
 from surfacedisplay.render.gpu.context import REQUIRED_GL
+
+if TYPE_CHECKING:  # pragma: no cover
+    import moderngl
 
 GLSL_VERSION = f"{REQUIRED_GL} core"
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
@@ -317,7 +321,7 @@ def error_lines(log: str) -> tuple[int, ...]:
     return tuple(sorted({int(m.group(1)) for m in _ERROR_LINE.finditer(log)}))
 
 
-def build_program(ctx, vertex_source: str, fragment_source: str, label: str):
+def build_program(ctx: moderngl.Context, vertex_source: str, fragment_source: str, label: str) -> moderngl.Program:
     """Compile and link a program, turning a failure into :class:`ShaderCompileError`.
 
     Parameters
