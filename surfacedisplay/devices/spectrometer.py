@@ -71,12 +71,14 @@ from scipy.stats import binned_statistic
 from surfacedisplay.devices.base import (
     Backoff,
     DropReason,
+    Framer,
     LineFramer,
     RawTrafficLog,
     Rejected,
     SequenceNumbers,
     SerialTransport,
     ThreadedDriver,
+    Transport,
     checked_line,
     close_quietly,
     require_finite,
@@ -86,6 +88,7 @@ from surfacedisplay.devices.base import (
 from surfacedisplay.devices.pr655 import PR655, PR655Error, WeakLightError
 from surfacedisplay.devices.twin import SerialTwin
 from surfacedisplay.errors import DeviceError, InputError
+from surfacedisplay.spectral.basis import ChannelBasis
 from surfacedisplay.spectral.grid import WAVELENGTH_STEP_NM as GRID_STEP_NM
 from surfacedisplay.spectral.grid import WAVELENGTHS, GridResampler, as_spectrum
 
@@ -140,7 +143,9 @@ class BoothSpectrum:
     device_time_s: float
 
 
-def resample_to_grid(wavelengths_nm: np.ndarray, values: np.ndarray, resampler: Any = None) -> np.ndarray:
+def resample_to_grid(
+    wavelengths_nm: np.ndarray, values: np.ndarray, resampler: GridResampler | None = None
+) -> np.ndarray:
     """A measured spectrum on the 5 nm grid (see the module docstring).
 
     Parameters
@@ -209,12 +214,13 @@ def format_spc_line(
 class _SpectrumDriver(ThreadedDriver[BoothSpectrum]):
     """What every booth-spectrometer driver shares: resampling and channel projection."""
 
-    def __init__(self, name: str, transport: Any, framer: Any, *, basis: Any = None, **kwargs: Any) -> None:
+    def __init__(self, name: str, transport: Transport | None, framer: Framer | None, *,
+                 basis: ChannelBasis | None = None, **kwargs: Any) -> None:
         super().__init__(name, transport, framer, **kwargs)
         self.basis = basis
-        self._resampler: Any = None
+        self._resampler: GridResampler | None = None
 
-    def _resampler_for(self, wavelengths_nm: np.ndarray) -> Any:
+    def _resampler_for(self, wavelengths_nm: np.ndarray) -> GridResampler | None:
         """The resampler of this sampling (rebuilt when the instrument's sampling changes).
 
         None where none is used or it cannot be built.
@@ -271,7 +277,7 @@ class SerialBoothSpectrometer(_SpectrumDriver):
         port: str,
         *,
         period_s: float = 1.0 / RATE_HZ,
-        basis: Any = None,
+        basis: ChannelBasis | None = None,
         baudrate: int = 115200,
         stale_after_periods: float = 3.0,
         backoff: Backoff | None = None,
@@ -419,8 +425,8 @@ class _PolledSpectrumDriver(_SpectrumDriver):
     with :meth:`_polled_sample`.
     """
 
-    def __init__(self, *, period_s: float, basis: Any, stale_after_periods: float, backoff: Backoff | None,
-                 raw_log: RawTrafficLog | str | Path | None) -> None:
+    def __init__(self, *, period_s: float, basis: ChannelBasis | None, stale_after_periods: float,
+                 backoff: Backoff | None, raw_log: RawTrafficLog | str | Path | None) -> None:
         super().__init__(
             "spectrometer",
             None,
@@ -507,7 +513,7 @@ class OceanOpticsSpectrometer(_PolledSpectrumDriver):
         integration_time_s: float = 0.1,
         period_s: float = 1.0 / RATE_HZ,
         calibration: tuple[np.ndarray, np.ndarray] | None = None,
-        basis: Any = None,
+        basis: ChannelBasis | None = None,
         open_device: Callable[[str | None], Any] | None = None,
         stale_after_periods: float = 3.0,
         backoff: Backoff | None = None,
@@ -697,7 +703,7 @@ class PR655Spectrometer(_PolledSpectrumDriver):
         port: str,
         *,
         period_s: float = 5.0,
-        basis: Any = None,
+        basis: ChannelBasis | None = None,
         pr655_options: Mapping[str, Any] | None = None,
         stale_after_periods: float = 3.0,
         backoff: Backoff | None = None,

@@ -257,7 +257,9 @@ def mirror_directions(points_m: np.ndarray, screen_normal: np.ndarray, eye_m: np
     return 2.0 * np.sum(normal * view, axis=-1, keepdims=True) * normal - view
 
 
-def _light_geometry(lights: FlareLights, points_m: np.ndarray, screen_normal: np.ndarray):
+def _light_geometry(
+    lights: FlareLights, points_m: np.ndarray, screen_normal: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per point and light: unit direction to the light, cos at the screen, solid angle."""
     points = np.asarray(points_m, dtype=float)[..., None, :]
     offset = lights.positions_m - points  # (..., N, 3)
@@ -358,7 +360,9 @@ def plane_luminance_function(image: np.ndarray, plane: LightPlane) -> LuminanceF
     return luminance_at
 
 
-def lobe_quadrature(reflectance: ScreenReflectance, rings: int = 8, azimuths: int = 24):
+def lobe_quadrature(
+    reflectance: ScreenReflectance, rings: int = 8, azimuths: int = 24
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Nodes and weights that integrate ``k(δ) f(ω) dω`` over the lobe's cone.
 
     Gauss–Legendre in δ over [0, cutoff] (weight sin δ), uniform in azimuth.

@@ -61,10 +61,10 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Protocol
 
 import numpy as np
 
@@ -175,7 +175,7 @@ def spectral_angle_rad(a: np.ndarray, b: np.ndarray) -> float:
     return math.acos(max(-1.0, min(1.0, float(a @ b) / (na * nb))))
 
 
-def booth_sensor_spectra(booth: Any = None) -> dict[str, np.ndarray]:
+def booth_sensor_spectra(booth: LightBooth | None = None) -> dict[str, np.ndarray]:
     """Each booth source's spectrum as the booth sensor sees it.
 
     The sensor points at the ceiling diffuser (ImpastoR section 3.2.1), so it
@@ -307,7 +307,7 @@ class SourceClassifier:
         self.state = UNKNOWN
 
     @classmethod
-    def for_booth(cls, booth: Any = None, thresholds: Thresholds | None = None) -> SourceClassifier:
+    def for_booth(cls, booth: LightBooth | None = None, thresholds: Thresholds | None = None) -> SourceClassifier:
         """A classifier whose references are the booth's sources (:func:`booth_sensor_spectra`)."""
         return cls(booth_sensor_spectra(booth), thresholds)
 
@@ -406,6 +406,45 @@ class BoothLightState:
     sample_index: int
 
 
+class BoothReading(Protocol):
+    """What the monitor reads of a booth spectrum (a :class:`surfacedisplay.devices.spectrometer.BoothSpectrum`)."""
+
+    @property
+    def spectrum(self) -> np.ndarray:
+        """(81,) spectral radiance on the grid."""
+
+    @property
+    def channels(self) -> np.ndarray | None:
+        """The spectrum in the driver's channel basis, if it has one."""
+
+    @property
+    def seq(self) -> int:
+        """The instrument's sequence number."""
+
+
+class BoothSample(Protocol):
+    """One good sample of a booth spectrometer (a :class:`surfacedisplay.devices.base.Sample`)."""
+
+    @property
+    def value(self) -> BoothReading:
+        """The decoded spectrum."""
+
+    @property
+    def arrival_ns(self) -> int:
+        """Arrival stamp (:func:`time.perf_counter_ns`)."""
+
+    @property
+    def index(self) -> int:
+        """Running number of the driver's good samples."""
+
+
+class BoothSpectrumSource(Protocol):
+    """A booth-spectrometer driver (:mod:`surfacedisplay.devices.spectrometer`): it calls listeners per sample."""
+
+    def add_listener(self, callback: Callable[[BoothSample], None], /) -> None:
+        """Call ``callback(sample)`` in the reader thread for every good sample."""
+
+
 class BoothLightMonitor:
     """Classify every spectrum a booth-spectrometer driver accepts, in its reader thread.
 
@@ -417,14 +456,14 @@ class BoothLightMonitor:
         The classifier; its state carries across samples.
     """
 
-    def __init__(self, driver: Any, classifier: SourceClassifier) -> None:
+    def __init__(self, driver: BoothSpectrumSource, classifier: SourceClassifier) -> None:
         self.classifier = classifier
         self._lock = threading.Lock()
         self._state: BoothLightState | None = None
         self.changes: list[tuple[int, str]] = []
         driver.add_listener(self._on_sample)
 
-    def _on_sample(self, sample: Any) -> None:
+    def _on_sample(self, sample: BoothSample) -> None:
         booth = sample.value
         result = self.classifier.update(booth.spectrum)
         with self._lock:

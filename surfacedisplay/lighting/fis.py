@@ -121,7 +121,7 @@ class MipPyramid:
         x0 = x0.astype(np.int64)
         y0 = y0.astype(np.int64)
 
-        def fetch(yy, xx):
+        def fetch(yy: np.ndarray, xx: np.ndarray) -> np.ndarray:
             inside = (yy >= 0) & (yy < hk) & (xx >= 0) & (xx < wk)
             return np.where(inside, level[np.clip(yy, 0, hk - 1), np.clip(xx, 0, wk - 1)], 0.0)
 

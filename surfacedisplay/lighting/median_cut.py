@@ -90,7 +90,10 @@ def _region_sum(table: np.ndarray, r0: int, r1: int, c0: int, c1: int) -> float:
     return float(table[r1, c1] - table[r0, c1] - table[r1, c0] + table[r0, c0])
 
 
-def _split(image: np.ndarray, region: tuple[int, int, int, int], texel_w: float, texel_h: float):
+Region = tuple[int, int, int, int]
+
+
+def _split(image: np.ndarray, region: Region, texel_w: float, texel_h: float) -> tuple[Region, Region] | None:
     r0, r1, c0, c1 = region
     rows, cols = r1 - r0, c1 - c0
     if rows <= 1 and cols <= 1:

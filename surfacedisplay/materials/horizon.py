@@ -104,7 +104,13 @@ class HorizonMap:
             cols = np.arange(w).reshape((1, w) + (1,) * extra)
         return (1.0 - fraction) * self.angles_rad[k0, rows, cols] + fraction * self.angles_rad[k1, rows, cols]
 
-    def visible(self, azimuth_rad: np.ndarray, elevation_rad: np.ndarray, rows=None, cols=None) -> np.ndarray:
+    def visible(
+        self,
+        azimuth_rad: np.ndarray,
+        elevation_rad: np.ndarray,
+        rows: np.ndarray | None = None,
+        cols: np.ndarray | None = None,
+    ) -> np.ndarray:
         """True where a direction's elevation is strictly above the horizon.
 
         Parameters

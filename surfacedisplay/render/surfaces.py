@@ -99,7 +99,9 @@ def gloss_samples(
     return MaterialMaps.from_spectra(size_m, spectral, basis, rho_s=rho_s, alpha=alpha)
 
 
-def brush_strokes(pixels: tuple[int, int], size_m: tuple[float, float], strokes: int, relief_m: float, seed: int):
+def brush_strokes(
+    pixels: tuple[int, int], size_m: tuple[float, float], strokes: int, relief_m: float, seed: int
+) -> tuple[np.ndarray, np.ndarray]:
     """A height map of overlapping brush strokes and the index of the top stroke.
 
     Each stroke is a straight band of random position, direction, length and

@@ -30,7 +30,7 @@ at 560 nm); scale them to the luminance you need.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from functools import cache, lru_cache
 
 import colour
@@ -44,7 +44,7 @@ from surfacedisplay.errors import InputError
 from surfacedisplay.spectral.grid import as_spectrum, spectral_shape
 
 
-def _from_sds(sds) -> tuple[tuple[str, ...], np.ndarray]:
+def _from_sds(sds: Mapping[str, colour.SpectralDistribution]) -> tuple[tuple[str, ...], np.ndarray]:
     labels = tuple(str(key) for key in sds)
     values = np.stack([as_spectrum(sd, name=label) for label, sd in zip(labels, sds.values())])
     return labels, values

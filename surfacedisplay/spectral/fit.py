@@ -48,6 +48,7 @@ from typing import Any
 
 import colour
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import lsq_linear, nnls
 from tqdm import tqdm
 
@@ -162,7 +163,7 @@ class _Problem:
         white_weight: float,
         huber_delta_e: float,
         shared: bool = False,
-        illuminant_weights: Any = None,
+        illuminant_weights: ArrayLike | None = None,
         negative_lobe: float = 0.0,
     ) -> None:
         self.shared = shared
@@ -188,12 +189,12 @@ class _Problem:
         self.row_weight = np.sqrt(self.base_weight)
         self.target = np.einsum("lnij,lnj->lni", self.roots, self.xyz_true)
 
-    def xyz(self, a_f, a_g, M):
+    def xyz(self, a_f: np.ndarray, a_g: np.ndarray, M: np.ndarray) -> np.ndarray:
         r = self.P @ a_f.T
         s = self.Q @ a_g.T
         return np.einsum("kc,lnc->lnk", M, r[None, :, :] * s[:, None, :])
 
-    def delta_e(self, a_f, a_g, M):
+    def delta_e(self, a_f: np.ndarray, a_g: np.ndarray, M: np.ndarray) -> np.ndarray:
         return _delta_e(self.xyz(a_f, a_g, M), self.lab_true, self.white)
 
     def _solve(self, design: np.ndarray, non_negative: bool, lower: np.ndarray | None = None) -> np.ndarray:
@@ -208,7 +209,7 @@ class _Problem:
             return lsq_linear(a, y, bounds=(lower, np.inf), method="bvls").x
         return np.linalg.lstsq(a, y, rcond=None)[0]
 
-    def solve_matrix(self, a_f, a_g):
+    def solve_matrix(self, a_f: np.ndarray, a_g: np.ndarray) -> np.ndarray:
         r, s = self.P @ a_f.T, self.Q @ a_g.T
         phi = r[None, :, :] * s[:, None, :]
         design = np.zeros(phi.shape[:2] + (3, 3 * self.C))
@@ -216,7 +217,7 @@ class _Problem:
             design[:, :, k, k * self.C : (k + 1) * self.C] = phi
         return self._solve(design, non_negative=False).reshape(3, self.C)
 
-    def sweep(self, a_f, a_g, M):
+    def sweep(self, a_f: np.ndarray, a_g: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         L, N, C, K = self.S.shape[0], self.R.shape[0], self.C, self.K
         s = self.Q @ a_g.T
         design = np.einsum("kj,lj,nm->lnkjm", M, s, self.P).reshape(L, N, 3, C * K)
@@ -243,7 +244,7 @@ class _Problem:
             self.row_weight = np.sqrt(self.base_weight * huber)
         return a_f, a_g, M
 
-    def initial(self, seed):
+    def initial(self, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         rng = np.random.default_rng(seed)
         C = self.C
         spacing = 280.0 / max(C, 2)

@@ -30,7 +30,7 @@ NEGATIVE_TOLERANCE = 1e-9
 K_M_LM_PER_W = 683.0
 
 
-def spectral_shape():
+def spectral_shape() -> colour.SpectralShape:
     """The grid as a :class:`colour.SpectralShape`.
 
     Returns

@@ -19,7 +19,7 @@ from surfacedisplay.errors import InputError
 
 
 @lru_cache(maxsize=8)
-def _cmfs_for(start_nm: float, end_nm: float):
+def _cmfs_for(start_nm: float, end_nm: float) -> tuple[colour.SpectralShape, colour.MultiSpectralDistributions]:
     shape = colour.SpectralShape(start_nm, end_nm, 1.0)
     return shape, colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"].copy().align(shape)
 

@@ -10,6 +10,7 @@ pipeline against the 81-sample integration, measured in the same run.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -71,7 +72,7 @@ def time_per_pixel(basis: ChannelBasis, n_pixels: int = 200_000, repeats: int = 
     s_channels = basis.illuminant_to_channels(s_full)
     weights = K_M_LM_PER_W * WAVELENGTH_STEP_NM * cmfs()
 
-    def median_seconds(function) -> float:
+    def median_seconds(function: Callable[[], object]) -> float:
         samples = []
         for _ in range(repeats):
             start = time.perf_counter()

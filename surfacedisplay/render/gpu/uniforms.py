@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from surfacedisplay.lighting.fis import hammersley
 from surfacedisplay.render.gpu.constants import SPECULAR_MODE_CODES
@@ -32,7 +33,7 @@ def column_major(matrix: np.ndarray) -> tuple[float, ...]:
     return tuple(float(v) for v in np.asarray(matrix, dtype=float).T.ravel())
 
 
-def _vec(values) -> tuple[float, ...]:
+def _vec(values: ArrayLike) -> tuple[float, ...]:
     return tuple(float(v) for v in np.asarray(values, dtype=float).ravel())
 
 
