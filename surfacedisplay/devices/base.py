@@ -41,6 +41,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any, Generic, Protocol, TypeVar
 
+import serial
+
 from surfacedisplay.errors import DeviceError
 
 T = TypeVar("T")
@@ -75,6 +77,11 @@ def close_quietly(resource: Any) -> None:
         resource.close()
     except Exception:  # noqa: BLE001 - pyserial, hidapi and seabreeze raise their own types on a dead device
         pass
+
+
+def _describe_failure(error: BaseException) -> str:
+    """What a reader thread records of a failure: the message of a device or OS error, else its type too."""
+    return str(error) if isinstance(error, (DeviceError, OSError)) else f"{type(error).__name__}: {error}"
 
 
 class StoppableThread:
@@ -130,7 +137,7 @@ class StoppableThread:
         return True
 
 
-class DropReason(str, enum.Enum):
+class DropReason(enum.StrEnum):
     """Why a frame was dropped; each reason has its own counter."""
 
     GARBAGE = "garbage"
@@ -333,8 +340,6 @@ class SerialTransport:
         self._serial: Any = None
 
     def open(self) -> None:
-        import serial
-
         try:
             self._serial = serial.serial_for_url(
                 self.port, baudrate=self.baudrate, timeout=READ_TIMEOUT_S, write_timeout=1.0
@@ -349,8 +354,6 @@ class SerialTransport:
             close_quietly(port)
 
     def read(self, timeout_s: float) -> bytes:
-        import serial
-
         port = self._serial
         if port is None:
             raise DeviceError(f"serial port {self.port} is not open")
@@ -363,8 +366,6 @@ class SerialTransport:
             raise DeviceError(f"serial port {self.port} failed: {error}") from None
 
     def write(self, data: bytes) -> None:
-        import serial
-
         port = self._serial
         if port is None:
             raise DeviceError(f"serial port {self.port} is not open")
@@ -1000,7 +1001,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
                 failures += 1
                 with self._lock:
                     self._open_failures += 1
-                self.last_error = str(error) if isinstance(error, (DeviceError, OSError)) else f"{type(error).__name__}: {error}"
+                self.last_error = _describe_failure(error)
                 self._reader.stopping.wait(self.backoff.delay_s(failures))
                 continue
             failures = 0
@@ -1016,7 +1017,7 @@ class ThreadedDriver(abc.ABC, Generic[T]):
                     for frame in frames:
                         self._handle(frame, arrival_ns)
             except Exception as error:  # noqa: BLE001 - the reader thread must survive any device failure
-                self.last_error = str(error) if isinstance(error, (DeviceError, OSError)) else f"{type(error).__name__}: {error}"
+                self.last_error = _describe_failure(error)
                 with self._lock:
                     self._disconnects += 1
                 if self.raw_log is not None:

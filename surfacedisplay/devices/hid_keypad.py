@@ -18,6 +18,7 @@ Reports with a leading report ID (9 bytes), phantom-state reports (all
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from collections import deque
@@ -147,7 +148,7 @@ class HidKeypad:
             When hidapi is missing or the device cannot be opened.
         """
         try:
-            import hid
+            import hid  # noqa: PLC0415 - optional heavy dependency (hidapi)
         except ImportError as error:
             raise DeviceError(f"hidapi is not available: {error}") from None
         handle = hid.device()
@@ -159,7 +160,7 @@ class HidKeypad:
             else:
                 raise DeviceError("keypad: give vendor_id and product_id, or path")
         except OSError as error:
-            where = path if path is not None else f"{vendor_id:04x}:{product_id:04x}"
+            where = os.fsdecode(path) if path is not None else f"{vendor_id:04x}:{product_id:04x}"
             raise DeviceError(f"cannot open HID keypad {where}: {error}") from None
         return cls(handle, name)
 
@@ -167,7 +168,7 @@ class HidKeypad:
     def enumerate() -> list[dict[str, Any]]:
         """hidapi's descriptions of the attached keyboards and keypads (usage page 1, usage 6)."""
         try:
-            import hid
+            import hid  # noqa: PLC0415 - optional heavy dependency (hidapi)
         except ImportError:
             return []
         return [d for d in hid.enumerate() if d.get("usage_page") == 0x01 and d.get("usage") == 0x06]

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import serial
 
 from surfacedisplay.devices.base import close_quietly
 from surfacedisplay.errors import DeviceError
@@ -241,8 +242,6 @@ class PR655:
         DeviceError
             When the port cannot be opened or the instrument does not answer.
         """
-        import serial
-
         self._close_port()
         try:
             self._serial = serial.serial_for_url(
@@ -383,7 +382,8 @@ class PR655:
                     return
                 self.garbage_lines += 1
         raise DeviceError(
-            f"PR-655 on {self.port}: no {REMOTE_MODE_REPLY.decode()!r} answer to PHOTO after {self.handshake_tries} tries"
+            f"PR-655 on {self.port}: no {REMOTE_MODE_REPLY.decode()!r} answer to PHOTO "
+            f"after {self.handshake_tries} tries"
         )
 
     def _command(self, command: str, timeout_s: float) -> list[str]:
@@ -403,8 +403,6 @@ class PR655:
             return fields
 
     def _flush(self) -> None:
-        import serial
-
         self._buffer.clear()
         port = self._require_port()
         try:
@@ -413,8 +411,6 @@ class PR655:
             self._lost(error, "flush")
 
     def _write(self, data: bytes) -> None:
-        import serial
-
         port = self._require_port()
         try:
             port.write(data)
@@ -424,8 +420,6 @@ class PR655:
 
     def _read_line(self, deadline: float, command: str) -> bytes:
         """One line without its CR LF; raises DeviceError on timeout or a lost port."""
-        import serial
-
         port = self._require_port()
         while True:
             end = self._buffer.find(b"\n")

@@ -66,25 +66,31 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
+from scipy.stats import binned_statistic
 
 from surfacedisplay.devices.base import (
     Backoff,
     DropReason,
+    Framer,
     LineFramer,
     RawTrafficLog,
     Rejected,
     SequenceNumbers,
     SerialTransport,
     ThreadedDriver,
+    Transport,
     checked_line,
     close_quietly,
     require_finite,
     split_checked_line,
     with_wrong_checksum,
 )
+from surfacedisplay.devices.pr655 import PR655, PR655Error, WeakLightError
 from surfacedisplay.devices.twin import SerialTwin
 from surfacedisplay.errors import DeviceError, InputError
+from surfacedisplay.spectral.basis import ChannelBasis
 from surfacedisplay.spectral.grid import WAVELENGTH_STEP_NM as GRID_STEP_NM
+from surfacedisplay.spectral.grid import WAVELENGTHS, GridResampler, as_spectrum
 
 #: The booth spectrometer's sample rate (ImpastoR: 5 Hz).
 RATE_HZ = 5.0
@@ -137,7 +143,9 @@ class BoothSpectrum:
     device_time_s: float
 
 
-def resample_to_grid(wavelengths_nm: np.ndarray, values: np.ndarray, resampler: Any = None) -> np.ndarray:
+def resample_to_grid(
+    wavelengths_nm: np.ndarray, values: np.ndarray, resampler: GridResampler | None = None
+) -> np.ndarray:
     """A measured spectrum on the 5 nm grid (see the module docstring).
 
     Parameters
@@ -163,8 +171,6 @@ def resample_to_grid(wavelengths_nm: np.ndarray, values: np.ndarray, resampler: 
         When the sampling is not increasing, does not overlap the grid, or the
         values are not finite.
     """
-    from surfacedisplay.spectral import WAVELENGTHS, as_spectrum
-
     wl = np.asarray(wavelengths_nm, dtype=float)
     v = np.asarray(values, dtype=float)
     if wl.ndim != 1 or wl.shape != v.shape or wl.size < 2:
@@ -178,8 +184,6 @@ def resample_to_grid(wavelengths_nm: np.ndarray, values: np.ndarray, resampler: 
         raise InputError(f"spectrometer: sampling {wl[0]:.1f}-{wl[-1]:.1f} nm misses 380-780 nm")
     v = np.clip(v, 0.0, None)
     if float(np.median(np.diff(wl))) < step:
-        from scipy.stats import binned_statistic
-
         edges = np.append(WAVELENGTHS - step / 2, WAVELENGTHS[-1] + step / 2)
         means, _, _ = binned_statistic(wl, v, statistic="mean", bins=edges)
         filled = np.isfinite(means)
@@ -202,22 +206,25 @@ def format_spc_line(
     """One ``$SPC`` line of the serial protocol."""
     numbers = ",".join(f"{float(v):.6g}" for v in values)
     return checked_line(
-        f"SPC,{int(seq) % SEQ_MODULUS},{int(t_ms)},{int(integration_us)},{first_nm:g},{step_nm:g},{len(values)},{numbers}"
+        f"SPC,{int(seq) % SEQ_MODULUS},{int(t_ms)},{int(integration_us)},"
+        f"{first_nm:g},{step_nm:g},{len(values)},{numbers}"
     )
 
 
 class _SpectrumDriver(ThreadedDriver[BoothSpectrum]):
     """What every booth-spectrometer driver shares: resampling and channel projection."""
 
-    def __init__(self, name: str, transport: Any, framer: Any, *, basis: Any = None, **kwargs: Any) -> None:
+    def __init__(self, name: str, transport: Transport | None, framer: Framer | None, *,
+                 basis: ChannelBasis | None = None, **kwargs: Any) -> None:
         super().__init__(name, transport, framer, **kwargs)
         self.basis = basis
-        self._resampler: Any = None
+        self._resampler: GridResampler | None = None
 
-    def _resampler_for(self, wavelengths_nm: np.ndarray) -> Any:
-        """The resampler of this sampling (rebuilt when the instrument's sampling changes); None where none is used or it cannot be built."""
-        from surfacedisplay.spectral import GridResampler
+    def _resampler_for(self, wavelengths_nm: np.ndarray) -> GridResampler | None:
+        """The resampler of this sampling (rebuilt when the instrument's sampling changes).
 
+        None where none is used or it cannot be built.
+        """
         wl = np.asarray(wavelengths_nm, dtype=float)
         if wl.ndim != 1 or wl.size < 2 or not float(np.median(np.diff(wl))) >= GRID_STEP_NM:
             return None  # finer than the grid: binned, not interpolated (resample_to_grid)
@@ -270,7 +277,7 @@ class SerialBoothSpectrometer(_SpectrumDriver):
         port: str,
         *,
         period_s: float = 1.0 / RATE_HZ,
-        basis: Any = None,
+        basis: ChannelBasis | None = None,
         baudrate: int = 115200,
         stale_after_periods: float = 3.0,
         backoff: Backoff | None = None,
@@ -418,8 +425,8 @@ class _PolledSpectrumDriver(_SpectrumDriver):
     with :meth:`_polled_sample`.
     """
 
-    def __init__(self, *, period_s: float, basis: Any, stale_after_periods: float, backoff: Backoff | None,
-                 raw_log: RawTrafficLog | str | Path | None) -> None:
+    def __init__(self, *, period_s: float, basis: ChannelBasis | None, stale_after_periods: float,
+                 backoff: Backoff | None, raw_log: RawTrafficLog | str | Path | None) -> None:
         super().__init__(
             "spectrometer",
             None,
@@ -461,7 +468,7 @@ class _PolledSpectrumDriver(_SpectrumDriver):
 
 def _open_seabreeze(serial_number: str | None) -> Any:
     try:
-        from seabreeze.spectrometers import Spectrometer
+        from seabreeze.spectrometers import Spectrometer  # noqa: PLC0415 - optional heavy dependency (seabreeze)
     except ImportError:
         raise DeviceError(
             "Ocean Optics driver needs python-seabreeze: pip install 'surfacedisplay[seabreeze]'"
@@ -506,7 +513,7 @@ class OceanOpticsSpectrometer(_PolledSpectrumDriver):
         integration_time_s: float = 0.1,
         period_s: float = 1.0 / RATE_HZ,
         calibration: tuple[np.ndarray, np.ndarray] | None = None,
-        basis: Any = None,
+        basis: ChannelBasis | None = None,
         open_device: Callable[[str | None], Any] | None = None,
         stale_after_periods: float = 3.0,
         backoff: Backoff | None = None,
@@ -516,7 +523,8 @@ class OceanOpticsSpectrometer(_PolledSpectrumDriver):
                          raw_log=raw_log)
         if not 0 < integration_time_s <= period_s:
             raise DeviceError(
-                f"Ocean Optics: integration time {integration_time_s} s must be positive and fit in the period {period_s} s"
+                f"Ocean Optics: integration time {integration_time_s} s must be positive "
+                f"and fit in the period {period_s} s"
             )
         self.serial_number = serial_number
         self.integration_time_s = float(integration_time_s)
@@ -601,8 +609,6 @@ class SeabreezeTwin:
         dark_noise_counts: float = 8.0,
         seed: int = 0,
     ) -> None:
-        from surfacedisplay.spectral import WAVELENGTHS
-
         self.light = light
         self.pixel_wavelengths_nm = np.linspace(340.0, 1020.0, 2048)
         self.counts_per_radiance_s = float(counts_per_radiance_s)
@@ -697,7 +703,7 @@ class PR655Spectrometer(_PolledSpectrumDriver):
         port: str,
         *,
         period_s: float = 5.0,
-        basis: Any = None,
+        basis: ChannelBasis | None = None,
         pr655_options: Mapping[str, Any] | None = None,
         stale_after_periods: float = 3.0,
         backoff: Backoff | None = None,
@@ -712,14 +718,10 @@ class PR655Spectrometer(_PolledSpectrumDriver):
         return f"PR-655 {self.port}"
 
     def _open_transport(self) -> None:
-        from surfacedisplay.devices.pr655 import PR655
-
         self._device = PR655(self.port, **self.pr655_options).open()
         self._next_t = time.perf_counter()
 
     def _read_frames(self, timeout_s: float) -> tuple[list[Any], int]:
-        from surfacedisplay.devices.pr655 import PR655Error, WeakLightError
-
         instrument = self._device
         if instrument is None:
             raise DeviceError(f"PR-655 {self.port}: not open")

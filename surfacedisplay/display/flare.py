@@ -55,15 +55,40 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
+from scipy.integrate import quad
 
 from surfacedisplay.errors import InputError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from surfacedisplay.geometry.rayplane import LightPlane
 
 #: g(cutoff) of the specular lobe: "negligible" beyond the cutoff.
 LOBE_EDGE_VALUE = 1e-3
 
 LuminanceFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+class MedianCutPoints(Protocol):
+    """What :meth:`FlareLights.from_median_cut` reads of median-cut lights.
+
+    A :class:`surfacedisplay.lighting.median_cut.MedianCutLights` has it (the
+    lighting package is a sibling of this one, so it is not imported).
+    """
+
+    @property
+    def position_m(self) -> np.ndarray | None:
+        """(N, 3) world positions of the lights; None without a light plane."""
+
+    @property
+    def luminance_sum_cd_m2(self) -> np.ndarray:
+        """(N,) summed luminance of each light's region."""
+
+    @property
+    def area_term_m2(self) -> float | None:
+        """Light area over the number of texels; None without a light plane."""
 
 
 @dataclass(frozen=True)
@@ -104,8 +129,6 @@ class ScreenReflectance:
     @property
     def lobe_solid_angle_sr(self) -> float:
         """∫ g dω over the cone (scipy quadrature)."""
-        from scipy.integrate import quad
-
         value, _ = quad(lambda d: float(self.lobe(d)) * math.sin(d), 0.0, self.specular_cutoff_rad)
         return 2.0 * math.pi * value
 
@@ -130,9 +153,9 @@ class FlareLights:
         if positions.shape != (n, 3):
             raise InputError(f"flare lights: positions_m must be (N, 3), got {positions.shape}")
         normal = np.asarray(self.plane_normal, dtype=float)
-        normal = np.broadcast_to(normal, (n, 3)).copy() if normal.shape in ((3,), (n, 3)) else None
-        if normal is None:
+        if normal.shape not in ((3,), (n, 3)):
             raise InputError("flare lights: plane_normal must be (3,) or (N, 3)")
+        normal = np.broadcast_to(normal, (n, 3)).copy()
         lengths = np.linalg.norm(normal, axis=-1)
         if np.any(lengths <= 0):
             raise InputError("flare lights: plane_normal must be non-zero")
@@ -158,7 +181,9 @@ class FlareLights:
         object.__setattr__(self, "colour", colour)
 
     @classmethod
-    def from_median_cut(cls, lights: object, plane_normal: np.ndarray, colour: np.ndarray | None = None) -> FlareLights:
+    def from_median_cut(
+        cls, lights: MedianCutPoints, plane_normal: np.ndarray, colour: np.ndarray | None = None
+    ) -> FlareLights:
         """Light points from :func:`surfacedisplay.lighting.median_cut.median_cut` output.
 
         Parameters
@@ -171,8 +196,7 @@ class FlareLights:
         colour
             (K,) or (N, K) colour per unit luminance; None for luminance only.
         """
-        position = getattr(lights, "position_m", None)
-        area = getattr(lights, "area_term_m2", None)
+        position, area = lights.position_m, lights.area_term_m2
         if position is None or area is None:
             raise InputError("flare lights: the median-cut lights need a light plane (positions and area term)")
         return cls(position, plane_normal, lights.luminance_sum_cd_m2, area, colour)
@@ -183,9 +207,16 @@ class FlareLights:
         return int(self.positions_m.shape[0])
 
     @property
+    def colours(self) -> np.ndarray:
+        """(N, K) colour per unit luminance (``colour`` after construction: ones, K = 1, when none was given)."""
+        colour = self.colour
+        assert colour is not None  # __post_init__ stores an (N, K) array
+        return colour
+
+    @property
     def n_components(self) -> int:
         """K, the number of colour components."""
-        return int(self.colour.shape[1])  # type: ignore[union-attr]
+        return int(self.colours.shape[1])
 
 
 @dataclass(frozen=True)
@@ -226,7 +257,9 @@ def mirror_directions(points_m: np.ndarray, screen_normal: np.ndarray, eye_m: np
     return 2.0 * np.sum(normal * view, axis=-1, keepdims=True) * normal - view
 
 
-def _light_geometry(lights: FlareLights, points_m: np.ndarray, screen_normal: np.ndarray):
+def _light_geometry(
+    lights: FlareLights, points_m: np.ndarray, screen_normal: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per point and light: unit direction to the light, cos at the screen, solid angle."""
     points = np.asarray(points_m, dtype=float)[..., None, :]
     offset = lights.positions_m - points  # (..., N, 3)
@@ -248,7 +281,7 @@ def illuminance(lights: FlareLights, points_m: np.ndarray, surface_normal: np.nd
     ``E = Σ L_n (N_surf · I_n)(N_light · −I_n) / d_n² · (A/P)``.
     """
     _, cos_screen, solid_angle = _light_geometry(lights, points_m, surface_normal)
-    return (lights.luminance_cd_m2 * solid_angle * cos_screen) @ lights.colour
+    return (lights.luminance_cd_m2 * solid_angle * cos_screen) @ lights.colours
 
 
 def diffuse_flare(
@@ -288,10 +321,10 @@ def specular_flare_from_lights(
     cos_delta = np.clip(np.sum(direction * mirror, axis=-1), -1.0, 1.0)
     kernel = reflectance.specular_kernel(np.arccos(cos_delta))
     weights = kernel * lights.luminance_cd_m2 * solid_angle
-    return weights @ lights.colour
+    return weights @ lights.colours
 
 
-def plane_luminance_function(image: np.ndarray, plane: object) -> LuminanceFunction:
+def plane_luminance_function(image: np.ndarray, plane: LightPlane) -> LuminanceFunction:
     """``luminance_at`` of a light image mapped on a light rectangle (nearest texel).
 
     Parameters
@@ -315,7 +348,7 @@ def plane_luminance_function(image: np.ndarray, plane: object) -> LuminanceFunct
     normal = np.asarray(plane.normal, dtype=float)
 
     def luminance_at(origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
-        hit = plane.intersect(origins, directions)  # type: ignore[attr-defined]
+        hit = plane.intersect(origins, directions)
         facing = np.asarray(directions, dtype=float) @ normal < 0.0
         seen = hit.inside & facing
         col = np.clip((hit.a * width).astype(int), 0, width - 1)
@@ -327,7 +360,9 @@ def plane_luminance_function(image: np.ndarray, plane: object) -> LuminanceFunct
     return luminance_at
 
 
-def lobe_quadrature(reflectance: ScreenReflectance, rings: int = 8, azimuths: int = 24):
+def lobe_quadrature(
+    reflectance: ScreenReflectance, rings: int = 8, azimuths: int = 24
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Nodes and weights that integrate ``k(δ) f(ω) dω`` over the lobe's cone.
 
     Gauss–Legendre in δ over [0, cutoff] (weight sin δ), uniform in azimuth.

@@ -61,10 +61,10 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Protocol
 
 import numpy as np
 
@@ -72,8 +72,10 @@ from surfacedisplay.config.errors import ConfigError
 from surfacedisplay.config.limits import MAX_TABLE_BYTES
 from surfacedisplay.config.reader import read_text
 from surfacedisplay.errors import InputError
+from surfacedisplay.lighting.booth import LightBooth
 from surfacedisplay.spectral.chromaticity import xyz_to_uv
-from surfacedisplay.spectral.colorimetry import illuminant_xyz
+from surfacedisplay.spectral.colorimetry import illuminant_xyz, luminance_cd_m2
+from surfacedisplay.spectral.grid import WAVELENGTHS, as_spectrum
 
 #: The dark booth.
 OFF = "off"
@@ -173,7 +175,7 @@ def spectral_angle_rad(a: np.ndarray, b: np.ndarray) -> float:
     return math.acos(max(-1.0, min(1.0, float(a @ b) / (na * nb))))
 
 
-def booth_sensor_spectra(booth: Any = None) -> dict[str, np.ndarray]:
+def booth_sensor_spectra(booth: LightBooth | None = None) -> dict[str, np.ndarray]:
     """Each booth source's spectrum as the booth sensor sees it.
 
     The sensor points at the ceiling diffuser (ImpastoR section 3.2.1), so it
@@ -190,9 +192,6 @@ def booth_sensor_spectra(booth: Any = None) -> dict[str, np.ndarray]:
     dict
         Source name to (81,) spectral radiance, ``off`` and dark sources left out.
     """
-    from surfacedisplay.lighting.booth import LightBooth
-    from surfacedisplay.spectral import luminance_cd_m2
-
     booth = LightBooth.default() if booth is None else booth
     spectra = {}
     for name, source in booth.sources.items():
@@ -214,8 +213,6 @@ def save_reference_spectra(path: str | Path, spectra: Mapping[str, np.ndarray]) 
     spectra
         Source name to (81,) spectrum.
     """
-    from surfacedisplay.spectral import WAVELENGTHS, as_spectrum
-
     names = list(spectra)
     for name in names:
         if not name or "," in name or name in (OFF, UNKNOWN):
@@ -241,8 +238,6 @@ def load_reference_spectra(path: str | Path) -> dict[str, np.ndarray]:
     ConfigError
         One line naming the file (and line) when it is missing or malformed.
     """
-    from surfacedisplay.spectral import as_spectrum
-
     shown = str(path)
     text = read_text(path, MAX_TABLE_BYTES, encoding="ascii")
     numbered = [(number, line) for number, line in enumerate(text.splitlines(), start=1) if line.strip()]
@@ -292,8 +287,6 @@ class SourceClassifier:
         thresholds: Thresholds | None = None,
         reference_luminance: float | None = None,
     ) -> None:
-        from surfacedisplay.spectral import as_spectrum, luminance_cd_m2
-
         if not references:
             raise InputError("source classifier: no reference spectra")
         for reserved in (OFF, UNKNOWN):
@@ -304,7 +297,9 @@ class SourceClassifier:
         for name, value in luminances.items():
             if not value > 0:
                 raise InputError(f"source classifier: reference {name!r} is dark")
-        self.reference_luminance = float(min(luminances.values()) if reference_luminance is None else reference_luminance)
+        self.reference_luminance = float(
+            min(luminances.values()) if reference_luminance is None else reference_luminance
+        )
         if not self.reference_luminance > 0:
             raise InputError("source classifier: reference luminance must be positive")
         self.thresholds = thresholds if thresholds is not None else Thresholds()
@@ -312,7 +307,7 @@ class SourceClassifier:
         self.state = UNKNOWN
 
     @classmethod
-    def for_booth(cls, booth: Any = None, thresholds: Thresholds | None = None) -> SourceClassifier:
+    def for_booth(cls, booth: LightBooth | None = None, thresholds: Thresholds | None = None) -> SourceClassifier:
         """A classifier whose references are the booth's sources (:func:`booth_sensor_spectra`)."""
         return cls(booth_sensor_spectra(booth), thresholds)
 
@@ -324,8 +319,6 @@ class SourceClassifier:
 
     def features(self, spectrum: np.ndarray) -> Features:
         """Measure the features of one spectrum."""
-        from surfacedisplay.spectral import as_spectrum, luminance_cd_m2
-
         s = as_spectrum(spectrum, name="booth spectrum")
         luminance = float(luminance_cd_m2(s))
         relative = luminance / self.reference_luminance
@@ -413,6 +406,45 @@ class BoothLightState:
     sample_index: int
 
 
+class BoothReading(Protocol):
+    """What the monitor reads of a booth spectrum (a :class:`surfacedisplay.devices.spectrometer.BoothSpectrum`)."""
+
+    @property
+    def spectrum(self) -> np.ndarray:
+        """(81,) spectral radiance on the grid."""
+
+    @property
+    def channels(self) -> np.ndarray | None:
+        """The spectrum in the driver's channel basis, if it has one."""
+
+    @property
+    def seq(self) -> int:
+        """The instrument's sequence number."""
+
+
+class BoothSample(Protocol):
+    """One good sample of a booth spectrometer (a :class:`surfacedisplay.devices.base.Sample`)."""
+
+    @property
+    def value(self) -> BoothReading:
+        """The decoded spectrum."""
+
+    @property
+    def arrival_ns(self) -> int:
+        """Arrival stamp (:func:`time.perf_counter_ns`)."""
+
+    @property
+    def index(self) -> int:
+        """Running number of the driver's good samples."""
+
+
+class BoothSpectrumSource(Protocol):
+    """A booth-spectrometer driver (:mod:`surfacedisplay.devices.spectrometer`): it calls listeners per sample."""
+
+    def add_listener(self, callback: Callable[[BoothSample], None], /) -> None:
+        """Call ``callback(sample)`` in the reader thread for every good sample."""
+
+
 class BoothLightMonitor:
     """Classify every spectrum a booth-spectrometer driver accepts, in its reader thread.
 
@@ -424,14 +456,14 @@ class BoothLightMonitor:
         The classifier; its state carries across samples.
     """
 
-    def __init__(self, driver: Any, classifier: SourceClassifier) -> None:
+    def __init__(self, driver: BoothSpectrumSource, classifier: SourceClassifier) -> None:
         self.classifier = classifier
         self._lock = threading.Lock()
         self._state: BoothLightState | None = None
         self.changes: list[tuple[int, str]] = []
         driver.add_listener(self._on_sample)
 
-    def _on_sample(self, sample: Any) -> None:
+    def _on_sample(self, sample: BoothSample) -> None:
         booth = sample.value
         result = self.classifier.update(booth.spectrum)
         with self._lock:

@@ -62,6 +62,23 @@ class MedianCutLights:
         """n, the number of lights."""
         return int(self.luminance_sum_cd_m2.shape[0])
 
+    @property
+    def texel_counts(self) -> np.ndarray:
+        """(n,) the number of texels in each light's region (float)."""
+        return np.array([(r1 - r0) * (c1 - c0) for r0, r1, c0, c1 in self.regions], dtype=float)
+
+    def placement(self) -> tuple[np.ndarray, float]:
+        """``(position_m, area_term_m2)`` of lights cut on a light plane.
+
+        Raises
+        ------
+        InputError
+            When the lights were cut without a plane.
+        """
+        if self.position_m is None or self.area_term_m2 is None:
+            raise InputError("median-cut lights: cut without a light plane, they have no world positions")
+        return self.position_m, self.area_term_m2
+
 
 def _summed_area(image: np.ndarray) -> np.ndarray:
     table = np.zeros((image.shape[0] + 1, image.shape[1] + 1))
@@ -73,7 +90,10 @@ def _region_sum(table: np.ndarray, r0: int, r1: int, c0: int, c1: int) -> float:
     return float(table[r1, c1] - table[r0, c1] - table[r1, c0] + table[r0, c0])
 
 
-def _split(image: np.ndarray, region: tuple[int, int, int, int], texel_w: float, texel_h: float):
+Region = tuple[int, int, int, int]
+
+
+def _split(image: np.ndarray, region: Region, texel_w: float, texel_h: float) -> tuple[Region, Region] | None:
     r0, r1, c0, c1 = region
     rows, cols = r1 - r0, c1 - c0
     if rows <= 1 and cols <= 1:
@@ -92,7 +112,9 @@ def _split(image: np.ndarray, region: tuple[int, int, int, int], texel_w: float,
     return (r0, r0 + k, c0, c1), (r0 + k, r1, c0, c1)
 
 
-def median_cut(luminance_cd_m2: np.ndarray, n: int = DEFAULT_LIGHTS, plane: LightPlane | None = None) -> MedianCutLights:
+def median_cut(
+    luminance_cd_m2: np.ndarray, n: int = DEFAULT_LIGHTS, plane: LightPlane | None = None
+) -> MedianCutLights:
     """Median-cut point lights of a luminance image.
 
     Parameters

@@ -75,7 +75,9 @@ class HorizonMap:
         fraction = position - np.floor(position)
         return k0, (k0 + 1) % self.sectors, fraction
 
-    def elevation_at(self, azimuth_rad: np.ndarray, rows: np.ndarray | None = None, cols: np.ndarray | None = None) -> np.ndarray:
+    def elevation_at(
+        self, azimuth_rad: np.ndarray, rows: np.ndarray | None = None, cols: np.ndarray | None = None
+    ) -> np.ndarray:
         """Interpolated horizon angle.
 
         Parameters
@@ -102,7 +104,13 @@ class HorizonMap:
             cols = np.arange(w).reshape((1, w) + (1,) * extra)
         return (1.0 - fraction) * self.angles_rad[k0, rows, cols] + fraction * self.angles_rad[k1, rows, cols]
 
-    def visible(self, azimuth_rad: np.ndarray, elevation_rad: np.ndarray, rows=None, cols=None) -> np.ndarray:
+    def visible(
+        self,
+        azimuth_rad: np.ndarray,
+        elevation_rad: np.ndarray,
+        rows: np.ndarray | None = None,
+        cols: np.ndarray | None = None,
+    ) -> np.ndarray:
         """True where a direction's elevation is strictly above the horizon.
 
         Parameters
@@ -148,7 +156,8 @@ def horizon_map(height_m: np.ndarray, texel_size_m: tuple[float, float], sectors
     dx, dy = (float(v) for v in texel_size_m)
     if not (dx > 0 and dy > 0):
         raise InputError(f"texel size must be positive, got {texel_size_m}")
-    from surfacedisplay.materials._horizon_kernel import sweep_sector
+    # The numba kernel module is imported by its one caller, here: it compiles on first use.
+    from surfacedisplay.materials._horizon_kernel import sweep_sector  # noqa: PLC0415 - optional heavy dependency (numba)
 
     angles = np.empty((sectors,) + height.shape)
     for k in range(sectors):
@@ -157,7 +166,9 @@ def horizon_map(height_m: np.ndarray, texel_size_m: tuple[float, float], sectors
     return HorizonMap(angles)
 
 
-def horizon_map_bruteforce(height_m: np.ndarray, texel_size_m: tuple[float, float], sectors: int = DEFAULT_SECTORS) -> HorizonMap:
+def horizon_map_bruteforce(
+    height_m: np.ndarray, texel_size_m: tuple[float, float], sectors: int = DEFAULT_SECTORS
+) -> HorizonMap:
     """The same map by marching every texel's line to the edge (O(n²) per line).
 
     A slow cross-check of :func:`horizon_map` over exactly the same rasterised

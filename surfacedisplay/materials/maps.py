@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral.grid import as_spectrum
 
 if TYPE_CHECKING:  # pragma: no cover
     from surfacedisplay.spectral import ChannelBasis
@@ -82,8 +83,6 @@ class SpectralMap:
     weights: np.ndarray
 
     def __post_init__(self) -> None:
-        from surfacedisplay.spectral import as_spectrum
-
         spectra = np.array(as_spectrum(self.spectra, name="SpectralMap.spectra"), dtype=float)
         if spectra.ndim == 1:
             spectra = spectra[None]
@@ -155,7 +154,8 @@ class MaterialMaps:
     rho_d: np.ndarray
     rho_s: np.ndarray
     alpha: np.ndarray
-    height_m: np.ndarray | None = None
+    # None (the default) means flat: __post_init__ stores (H, W) zeros, so the attribute is always an array.
+    height_m: np.ndarray = None  # type: ignore[assignment]  # the dataclass's None default, replaced on construction
     rho_d_spectral: SpectralMap | None = None
     rho_s_spectral: SpectralMap | None = None
 
@@ -171,7 +171,9 @@ class MaterialMaps:
         if rho_s.ndim == 2:
             rho_s = rho_s[..., None]
         if rho_s.shape[:2] != shape or rho_s.shape[2] not in (1, rho_d.shape[2]):
-            raise InputError(f"MaterialMaps.rho_s must be {shape + (rho_d.shape[2],)} or {shape + (1,)}, got {rho_s.shape}")
+            raise InputError(
+                f"MaterialMaps.rho_s must be {shape + (rho_d.shape[2],)} or {shape + (1,)}, got {rho_s.shape}"
+            )
         alpha = np.array(self.alpha, dtype=float)
         if alpha.shape != shape:
             raise InputError(f"MaterialMaps.alpha must be {shape}, got {alpha.shape}")
@@ -226,6 +228,7 @@ class MaterialMaps:
         """
         shape = rho_d_spectral.shape
         rho_d = rho_d_spectral.to_channels(basis)
+        height = np.zeros(shape) if height_m is None else height_m
         if isinstance(rho_s, SpectralMap):
             rho_s_channels = rho_s.to_channels(basis)
             rho_s_spectral = rho_s
@@ -237,7 +240,7 @@ class MaterialMaps:
             rho_d=rho_d,
             rho_s=rho_s_channels,
             alpha=np.broadcast_to(np.asarray(alpha, dtype=float), shape),
-            height_m=height_m,
+            height_m=height,
             rho_d_spectral=rho_d_spectral,
             rho_s_spectral=rho_s_spectral,
         )

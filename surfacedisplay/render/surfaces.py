@@ -9,9 +9,11 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.ndimage import gaussian_filter
 
 from surfacedisplay.errors import InputError
 from surfacedisplay.materials import MaterialMaps, SpectralMap
+from surfacedisplay.spectral import datasets
 
 if TYPE_CHECKING:  # pragma: no cover
     from surfacedisplay.spectral import ChannelBasis
@@ -51,8 +53,6 @@ def colorchecker(
     MaterialMaps
         ρ_s = 0, α = 1, flat.
     """
-    from surfacedisplay.spectral import datasets
-
     w, h = _check_pixels(pixels)
     _, spectra = datasets.reflectances(chart)
     if spectra.shape[0] < 24:
@@ -99,7 +99,9 @@ def gloss_samples(
     return MaterialMaps.from_spectra(size_m, spectral, basis, rho_s=rho_s, alpha=alpha)
 
 
-def brush_strokes(pixels: tuple[int, int], size_m: tuple[float, float], strokes: int, relief_m: float, seed: int):
+def brush_strokes(
+    pixels: tuple[int, int], size_m: tuple[float, float], strokes: int, relief_m: float, seed: int
+) -> tuple[np.ndarray, np.ndarray]:
     """A height map of overlapping brush strokes and the index of the top stroke.
 
     Each stroke is a straight band of random position, direction, length and
@@ -126,15 +128,14 @@ def brush_strokes(pixels: tuple[int, int], size_m: tuple[float, float], strokes:
     top : numpy.ndarray
         (H, W) int index of the visible stroke (-1 for bare canvas).
     """
-    from scipy.ndimage import gaussian_filter
-
     w, h = _check_pixels(pixels)
     rng = np.random.default_rng(seed)
     x = (np.arange(w) + 0.5) * size_m[0] / w
     y = (np.arange(h) + 0.5) * size_m[1] / h
     xx, yy = np.meshgrid(x, y)
     scale = min(size_m)
-    canvas = 0.04 * relief_m * (np.sin(2 * np.pi * xx / (0.02 * scale + 1e-12)) * np.sin(2 * np.pi * yy / (0.02 * scale + 1e-12)))
+    canvas = 0.04 * relief_m * (np.sin(2 * np.pi * xx / (0.02 * scale + 1e-12))
+                                * np.sin(2 * np.pi * yy / (0.02 * scale + 1e-12)))
     height = canvas - canvas.min()
     top = np.full((h, w), -1)
     for k in range(strokes):
@@ -190,10 +191,6 @@ def impasto(
     -------
     MaterialMaps
     """
-    from scipy.ndimage import gaussian_filter
-
-    from surfacedisplay.spectral import datasets
-
     w, h = _check_pixels(pixels)
     height, top = brush_strokes((w, h), size_m, strokes, relief_m, seed)
     rng = np.random.default_rng(seed + 1)

@@ -46,10 +46,15 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+import colour
 import numpy as np
+from numpy.typing import ArrayLike
+from scipy.optimize import lsq_linear, nnls
+from tqdm import tqdm
 
 from surfacedisplay.errors import InputError
-from surfacedisplay.spectral.colorimetry import illuminant_xyz, spectral_xyz
+from surfacedisplay.spectral import datasets
+from surfacedisplay.spectral.colorimetry import illuminant_xyz, spectral_xyz, xyz_to_lab
 from surfacedisplay.spectral.grid import WAVELENGTHS, as_spectrum
 
 #: Training sets of the shipped bases: every reflectance set but the ColorChecker charts.
@@ -89,8 +94,6 @@ def training_data(
     record : dict
         What went in (names, counts, exclusions) for the basis metadata.
     """
-    from surfacedisplay.spectral import datasets
-
     if any(name in datasets.COLORCHECKER_SETS for name in reflectance_sets) and exclude_charts:
         raise InputError("the ColorChecker charts are test data; leave them out of the training sets")
     reflectances = np.concatenate([datasets.reflectances(name)[1] for name in reflectance_sets], axis=0)
@@ -119,16 +122,8 @@ def bump_basis(n_knots: int) -> np.ndarray:
     return np.exp(-0.5 * ((WAVELENGTHS[:, None] - centres[None, :]) / width) ** 2)
 
 
-def _lab(xyz: np.ndarray, white: np.ndarray) -> np.ndarray:
-    import colour
-
-    return colour.XYZ_to_Lab(xyz / white[..., 1:2], colour.XYZ_to_xy(white / white[..., 1:2]))
-
-
 def _delta_e(xyz: np.ndarray, lab_true: np.ndarray, white: np.ndarray) -> np.ndarray:
-    import colour
-
-    return colour.delta_E(_lab(xyz, white), lab_true, method="CIE 2000")
+    return colour.delta_E(xyz_to_lab(xyz, white), lab_true, method="CIE 2000")
 
 
 def _metric_roots(xyz_true: np.ndarray, lab_true: np.ndarray, white: np.ndarray) -> np.ndarray:
@@ -158,7 +153,19 @@ def _metric_roots(xyz_true: np.ndarray, lab_true: np.ndarray, white: np.ndarray)
 class _Problem:
     """The alternating weighted least-squares fit (see the module docstring)."""
 
-    def __init__(self, reflectances, illuminants, channels, n_knots, signed_reflectance, white_weight, huber_delta_e, shared=False, illuminant_weights=None, negative_lobe=0.0):
+    def __init__(
+        self,
+        reflectances: np.ndarray,
+        illuminants: np.ndarray,
+        channels: int,
+        n_knots: int,
+        signed_reflectance: bool,
+        white_weight: float,
+        huber_delta_e: float,
+        shared: bool = False,
+        illuminant_weights: ArrayLike | None = None,
+        negative_lobe: float = 0.0,
+    ) -> None:
         self.shared = shared
         self.negative_lobe = negative_lobe
         self.R = np.concatenate([np.ones((1, reflectances.shape[1])), reflectances])  # (N, 81)
@@ -171,7 +178,7 @@ class _Problem:
         self.Q = self.S @ self.B  # (L, K)
         self.xyz_true = spectral_xyz(self.R[None, :, :], self.S[:, None, :])  # (L, N, 3)
         self.white = np.broadcast_to(illuminant_xyz(self.S)[:, None, :], self.xyz_true.shape).copy()
-        self.lab_true = _lab(self.xyz_true, self.white)
+        self.lab_true = xyz_to_lab(self.xyz_true, self.white)
         self.roots = _metric_roots(self.xyz_true, self.lab_true, self.white)
         sample_weight = np.ones(self.R.shape[0])
         sample_weight[0] = white_weight
@@ -182,18 +189,16 @@ class _Problem:
         self.row_weight = np.sqrt(self.base_weight)
         self.target = np.einsum("lnij,lnj->lni", self.roots, self.xyz_true)
 
-    def xyz(self, a_f, a_g, M):
+    def xyz(self, a_f: np.ndarray, a_g: np.ndarray, M: np.ndarray) -> np.ndarray:
         r = self.P @ a_f.T
         s = self.Q @ a_g.T
         return np.einsum("kc,lnc->lnk", M, r[None, :, :] * s[:, None, :])
 
-    def delta_e(self, a_f, a_g, M):
+    def delta_e(self, a_f: np.ndarray, a_g: np.ndarray, M: np.ndarray) -> np.ndarray:
         return _delta_e(self.xyz(a_f, a_g, M), self.lab_true, self.white)
 
     def _solve(self, design: np.ndarray, non_negative: bool, lower: np.ndarray | None = None) -> np.ndarray:
         """Weighted LS of design (L, N, 3, P) against the true XYZ; NNLS or lower bounds."""
-        from scipy.optimize import nnls
-
         weighted = np.einsum("lnij,lnjp->lnip", self.roots, design) * self.row_weight[..., None, None]
         target = self.target * self.row_weight[..., None]
         a = weighted.reshape(-1, design.shape[-1])
@@ -201,12 +206,10 @@ class _Problem:
         if non_negative:
             return nnls(a, y, maxiter=50 * a.shape[1])[0]
         if lower is not None:
-            from scipy.optimize import lsq_linear
-
             return lsq_linear(a, y, bounds=(lower, np.inf), method="bvls").x
         return np.linalg.lstsq(a, y, rcond=None)[0]
 
-    def solve_matrix(self, a_f, a_g):
+    def solve_matrix(self, a_f: np.ndarray, a_g: np.ndarray) -> np.ndarray:
         r, s = self.P @ a_f.T, self.Q @ a_g.T
         phi = r[None, :, :] * s[:, None, :]
         design = np.zeros(phi.shape[:2] + (3, 3 * self.C))
@@ -214,7 +217,7 @@ class _Problem:
             design[:, :, k, k * self.C : (k + 1) * self.C] = phi
         return self._solve(design, non_negative=False).reshape(3, self.C)
 
-    def sweep(self, a_f, a_g, M):
+    def sweep(self, a_f: np.ndarray, a_g: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         L, N, C, K = self.S.shape[0], self.R.shape[0], self.C, self.K
         s = self.Q @ a_g.T
         design = np.einsum("kj,lj,nm->lnkjm", M, s, self.P).reshape(L, N, 3, C * K)
@@ -241,9 +244,7 @@ class _Problem:
             self.row_weight = np.sqrt(self.base_weight * huber)
         return a_f, a_g, M
 
-    def initial(self, seed):
-        from scipy.optimize import nnls
-
+    def initial(self, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         rng = np.random.default_rng(seed)
         C = self.C
         spacing = 280.0 / max(C, 2)
@@ -335,8 +336,6 @@ def fit_channel_functions(
         The functions, the matrix and the metadata: settings, seed, fit
         seconds, final mean/max ΔE00 on the training pairs.
     """
-    from tqdm import tqdm
-
     if int(channels) != channels or channels < 1:
         raise InputError(f"channels must be a positive integer, got {channels!r}")
     if sweeps < 0 or n_knots < 2:
@@ -353,7 +352,8 @@ def fit_channel_functions(
         bool(shared), illuminant_weights, float(max_negative_lobe),
     )
     a_f, a_g, M = problem.initial(seed)
-    with tqdm(total=sweeps, desc=f"fit {channels}-channel basis", unit="sweep", disable=not progress, leave=False) as bar:
+    bar_options = {"desc": f"fit {channels}-channel basis", "unit": "sweep", "disable": not progress, "leave": False}
+    with tqdm(total=sweeps, **bar_options) as bar:
         for _ in range(sweeps):
             a_f, a_g, M = problem.sweep(a_f, a_g, M)
             bar.update(1)

@@ -25,11 +25,15 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Mapping
 from importlib import resources
+from typing import TYPE_CHECKING
 
 from surfacedisplay.config.suggest import did_you_mean
 from surfacedisplay.errors import InputError, SurfaceDisplayError
 from surfacedisplay.render.gpu.constants import SHADER_CONSTANTS, glsl_literal
 from surfacedisplay.render.gpu.context import REQUIRED_GL
+
+if TYPE_CHECKING:  # pragma: no cover
+    import moderngl
 
 GLSL_VERSION = f"{REQUIRED_GL} core"
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
@@ -129,7 +133,12 @@ _BINARY = (
     {"||": lambda a, b: int(bool(a) or bool(b))},
     {"&&": lambda a, b: int(bool(a) and bool(b))},
     {"==": lambda a, b: int(a == b), "!=": lambda a, b: int(a != b)},
-    {"<": lambda a, b: int(a < b), ">": lambda a, b: int(a > b), "<=": lambda a, b: int(a <= b), ">=": lambda a, b: int(a >= b)},
+    {
+        "<": lambda a, b: int(a < b),
+        ">": lambda a, b: int(a > b),
+        "<=": lambda a, b: int(a <= b),
+        ">=": lambda a, b: int(a >= b),
+    },
     {"<<": lambda a, b: a << b, ">>": lambda a, b: a >> b},
     {"+": lambda a, b: a + b, "-": lambda a, b: a - b},
     {"*": lambda a, b: a * b, "/": lambda a, b: int(a / b), "%": lambda a, b: a - b * int(a / b)},
@@ -167,7 +176,7 @@ class _Expression:
             match = _TOKEN.match(text, position)
             if match is None:
                 raise InputError(f"shader: cannot evaluate #if {text!r} (only integers, defined and C operators)")
-            self.tokens.append(match.group(match.lastindex))
+            self.tokens.append(match.group().lstrip())  # the one token group that matched
             position = match.end()
         self.position = 0
 
@@ -312,7 +321,7 @@ def error_lines(log: str) -> tuple[int, ...]:
     return tuple(sorted({int(m.group(1)) for m in _ERROR_LINE.finditer(log)}))
 
 
-def build_program(ctx, vertex_source: str, fragment_source: str, label: str):
+def build_program(ctx: moderngl.Context, vertex_source: str, fragment_source: str, label: str) -> moderngl.Program:
     """Compile and link a program, turning a failure into :class:`ShaderCompileError`.
 
     Parameters
@@ -328,7 +337,7 @@ def build_program(ctx, vertex_source: str, fragment_source: str, label: str):
     -------
     moderngl.Program
     """
-    import moderngl
+    import moderngl  # noqa: PLC0415 - optional heavy dependency (moderngl)
 
     try:
         return ctx.program(vertex_shader=vertex_source, fragment_shader=fragment_source)

@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from surfacedisplay.lighting.fis import hammersley
 from surfacedisplay.render.gpu.constants import SPECULAR_MODE_CODES
@@ -32,7 +33,7 @@ def column_major(matrix: np.ndarray) -> tuple[float, ...]:
     return tuple(float(v) for v in np.asarray(matrix, dtype=float).T.ravel())
 
 
-def _vec(values) -> tuple[float, ...]:
+def _vec(values: ArrayLike) -> tuple[float, ...]:
     return tuple(float(v) for v in np.asarray(values, dtype=float).ravel())
 
 
@@ -99,7 +100,9 @@ def seen_test(scene: Scene, height_range_m: tuple[float, float]) -> tuple[float,
     return distance, bool(low - band <= distance <= high + band)
 
 
-def frame_uniforms(scene: Scene, target_pixels: tuple[int, int], use_mask: bool, distance_m: float, exposure: float) -> dict:
+def frame_uniforms(
+    scene: Scene, target_pixels: tuple[int, int], use_mask: bool, distance_m: float, exposure: float
+) -> dict:
     """Per-frame uniforms of the surface pass (placement, eye, source, light plane, settings).
 
     Parameters
@@ -169,11 +172,12 @@ def light_records(lights: MedianCutLights, screen_centre_m: np.ndarray) -> np.nd
     numpy.ndarray
         (n, 8) float32, C order (std430 ``vec4`` pairs).
     """
-    texels = np.array([(r1 - r0) * (c1 - c0) for r0, r1, c0, c1 in lights.regions], dtype=float)
+    texels = lights.texel_counts
+    positions_m, area_term_m2 = lights.placement()
     records = np.zeros((lights.count, 8))
-    records[:, 0:3] = lights.position_m - np.asarray(screen_centre_m, dtype=float)
+    records[:, 0:3] = positions_m - np.asarray(screen_centre_m, dtype=float)
     records[:, 3] = lights.luminance_sum_cd_m2 / texels
-    records[:, 4] = texels * lights.area_term_m2
+    records[:, 4] = texels * area_term_m2
     return np.ascontiguousarray(records, dtype=np.float32)
 
 
