@@ -1,11 +1,17 @@
-"""Exceptions that the command line turns into one clear line.
+"""Exceptions that the command line turns into one clear line, and the runner that does it.
 
 Every error a user can cause by bad input (a malformed file, a wrong unit, a
 missing device) is raised as a :class:`SurfaceDisplayError` subclass. The CLI
-prints ``str(error)`` on one line of stderr and exits with ``error.exit_code``.
+prints ``str(error)`` on one line of stderr and exits with ``error.exit_code``:
+:func:`run_command` is that behaviour, for every command-line entry point
+(``surfacedisplay`` and ``python -m experiments``).
 """
 
 from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
 
 
 class SurfaceDisplayError(Exception):
@@ -38,3 +44,61 @@ class DeviceError(SurfaceDisplayError):
     """A device is missing, unplugged, or answered something unexpected."""
 
     exit_code = 3
+
+
+def one_line(error: BaseException) -> str:
+    """``str(error)`` with its whitespace runs (newlines included) collapsed; the class name when empty."""
+    text = str(error).strip() or type(error).__name__
+    return " ".join(text.split())
+
+
+def run_command(build_parser: Callable[[], argparse.ArgumentParser], argv: Sequence[str], *,
+                program: str = "surfacedisplay") -> int:
+    """Build a parser, parse ``argv`` and run the chosen subcommand's handler ``args.func(args)``.
+
+    The parser's subcommands set ``func`` with ``set_defaults``; ``--debug``
+    anywhere in ``argv`` lets errors raise with their traceback.
+
+    Parameters
+    ----------
+    build_parser
+        Makes the parser (called inside the error handling, so a failing
+        registration is reported like any other error).
+    argv
+        The arguments, without the program name.
+    program
+        Name the error lines start with.
+
+    Returns
+    -------
+    int
+        The handler's exit status (0 when it returns None); 2 with the help on
+        stderr when no subcommand is given; a :class:`SurfaceDisplayError`'s
+        ``exit_code`` after one line on stderr; 130 when interrupted; 1 for
+        any other exception, reported on one line.
+    """
+    argv = list(argv)
+    debug = "--debug" in argv
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if getattr(args, "func", None) is None:
+            parser.print_help(sys.stderr)
+            return 2
+        return int(args.func(args) or 0)
+    except SurfaceDisplayError as error:
+        if debug:
+            raise
+        print(f"{program}: error: {one_line(error)}", file=sys.stderr)
+        return error.exit_code
+    except KeyboardInterrupt:
+        print(f"{program}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as error:  # noqa: BLE001 - last line of defence for the CLI
+        if debug:
+            raise
+        print(
+            f"{program}: error: {type(error).__name__}: {one_line(error)} (run with --debug for the traceback)",
+            file=sys.stderr,
+        )
+        return 1

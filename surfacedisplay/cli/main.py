@@ -6,7 +6,8 @@ Subcommands are not listed here: every package registers its own through the
 handler with ``parser.set_defaults(func=...)``.
 
 Errors print one line on stderr and exit non-zero; ``--debug`` shows the
-traceback instead.
+traceback instead (:func:`surfacedisplay.errors.run_command`, which
+``python -m experiments`` can share).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from collections.abc import Sequence
 from importlib.metadata import entry_points
 
 from surfacedisplay import __version__
-from surfacedisplay.errors import SurfaceDisplayError
+from surfacedisplay.errors import run_command
 
 ENTRY_POINT_GROUP = "surfacedisplay.commands"
 
@@ -45,7 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line.
+    """Run the command line (:func:`surfacedisplay.errors.run_command` with :func:`build_parser`).
 
     Parameters
     ----------
@@ -57,37 +58,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     int
         Exit status.
     """
-    argv = list(sys.argv[1:] if argv is None else argv)
-    debug = "--debug" in argv
-    try:
-        parser = build_parser()
-        args = parser.parse_args(argv)
-        if getattr(args, "func", None) is None:
-            parser.print_help(sys.stderr)
-            return 2
-        return int(args.func(args) or 0)
-    except SurfaceDisplayError as error:
-        if debug:
-            raise
-        print(f"surfacedisplay: error: {_one_line(error)}", file=sys.stderr)
-        return error.exit_code
-    except KeyboardInterrupt:
-        print("surfacedisplay: interrupted", file=sys.stderr)
-        return 130
-    except Exception as error:  # noqa: BLE001 - last line of defence for the CLI
-        if debug:
-            raise
-        print(
-            f"surfacedisplay: error: {type(error).__name__}: {_one_line(error)} "
-            "(run with --debug for the traceback)",
-            file=sys.stderr,
-        )
-        return 1
-
-
-def _one_line(error: BaseException) -> str:
-    text = str(error).strip() or type(error).__name__
-    return " ".join(text.split())
+    return run_command(build_parser, sys.argv[1:] if argv is None else argv)
 
 
 if __name__ == "__main__":  # pragma: no cover
