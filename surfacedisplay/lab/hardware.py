@@ -70,7 +70,8 @@ from surfacedisplay.config.spec import (
 from surfacedisplay.devices.head_tracker import TrackerTransform
 from surfacedisplay.errors import InputError
 from surfacedisplay.lab.booth_light import SimulatedBoothLight
-from surfacedisplay.lighting.classify import load_reference_spectra
+from surfacedisplay.lighting.booth import LightBooth
+from surfacedisplay.lighting.classify import BoothLightMonitor, SourceClassifier, load_reference_spectra
 
 #: The limits of a hardware file (bytes, nodes, depth).
 HARDWARE_LIMITS = YAML_LIMITS
@@ -422,6 +423,20 @@ class DeviceSet:
     def status(self) -> dict[str, Any]:
         """Each driver's :meth:`~surfacedisplay.devices.base.ThreadedDriver.status`."""
         return {kind: driver.status() for kind, driver in self.drivers.items()}
+
+    def booth_monitor(self, booth: LightBooth | None = None) -> BoothLightMonitor | None:
+        """The source classifier running on the spectrometer's samples (None without a spectrometer).
+
+        Parameters
+        ----------
+        booth
+            Whose source spectra to classify against when :attr:`references`
+            is None (None: the shipped booth's).
+        """
+        if self.spectrometer is None:
+            return None
+        classifier = SourceClassifier(self.references) if self.references else SourceClassifier.for_booth(booth)
+        return BoothLightMonitor(self.spectrometer, classifier)
 
 
 def open_devices(config: HardwareConfig | None, *, simulate: bool = False, basis: Any = None) -> DeviceSet:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from surfacedisplay.errors import InputError
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``basis`` and its ``fit`` subcommand."""
@@ -25,21 +27,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run_fit(args: argparse.Namespace) -> int:
     """Fit, save and summarise a basis."""
-    from surfacedisplay.errors import InputError
-    from surfacedisplay.spectral import ChannelBasis
-    from surfacedisplay.spectral.fit import DEFAULT_ILLUMINANT_WEIGHTS, DEFAULT_TRAINING_ILLUMINANTS, training_data
+    from surfacedisplay.spectral import ChannelBasis, fit  # noqa: PLC0415 - loaded when the command runs
 
-    names = tuple(n.strip() for n in args.illuminants.split(",")) if args.illuminants else DEFAULT_TRAINING_ILLUMINANTS
+    names = fit.DEFAULT_TRAINING_ILLUMINANTS
+    if args.illuminants:
+        names = tuple(n.strip() for n in args.illuminants.split(","))
     if args.weights:
         try:
             weights = tuple(float(w) for w in args.weights.split(","))
         except ValueError:
             raise InputError(f"--weights: not a list of numbers: {args.weights!r}") from None
-    elif names == DEFAULT_TRAINING_ILLUMINANTS:
-        weights = DEFAULT_ILLUMINANT_WEIGHTS
+    elif names == fit.DEFAULT_TRAINING_ILLUMINANTS:
+        weights = fit.DEFAULT_ILLUMINANT_WEIGHTS
     else:
         weights = None
-    reflectances, illuminants, record = training_data(illuminant_names=names)
+    reflectances, illuminants, record = fit.training_data(illuminant_names=names)
     basis = ChannelBasis.fit(
         reflectances, illuminants, channels=args.channels, seed=args.seed, sweeps=args.sweeps,
         n_knots=args.knots, shared=args.shared, signed_reflectance=not args.non_negative, record=record,

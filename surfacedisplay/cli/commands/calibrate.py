@@ -16,8 +16,15 @@ import argparse
 import json
 import sys
 import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+from tqdm import tqdm
 
 from surfacedisplay.errors import InputError
+
+if TYPE_CHECKING:
+    from surfacedisplay.lab.rigs import InstrumentRig, SimulatedRig
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -40,7 +47,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--training", type=int, default=40, help="random training colours (default 40)")
     parser.add_argument("--verification", type=int, default=50, help="random verification colours (default 50)")
     limit = parser.add_mutually_exclusive_group()
-    limit.add_argument("--headroom", type=float, help="on-axis peak as a fraction of the maximum (default: from the fall-off)")
+    limit.add_argument(
+        "--headroom", type=float, help="on-axis peak as a fraction of the maximum (default: from the fall-off)"
+    )
     limit.add_argument("--peak-cd-m2", type=float, help="on-axis peak white luminance (the paper: 320)")
     parser.add_argument("--gamut-policy", choices=("clip", "scale"), default="clip", help="out-of-gamut handling")
     parser.add_argument("--exposure-ms", type=int, help="fixed exposure (default: 5 simulated, 0 adaptive real)")
@@ -53,15 +62,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _parse_instrument(text: str) -> tuple[str, str | None]:
+def _parse_instrument(text: str) -> str | None:
+    """The instrument's serial device, None for the simulated one."""
     if text == "simulated":
-        return "simulated", None
+        return None
     for scheme in ("pr655://", "pr670://"):
         if text.startswith(scheme):
             device = text[len(scheme) :]
             if not device:
                 raise InputError(f"--instrument {text!r}: no device path after {scheme}")
-            return "pr655", device
+            return device
     raise InputError(f"--instrument {text!r}: use 'simulated' or pr655://DEVICE")
 
 
@@ -82,21 +92,18 @@ def _check(args: argparse.Namespace) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Handler of ``surfacedisplay calibrate``."""
-    import numpy as np
-
-    from surfacedisplay.display.calibration_io import Calibration, now_utc, write_calibration
-    from surfacedisplay.display.characterize import characterize
-    from surfacedisplay.display.measurements import standard_plan
-    from surfacedisplay.lab.measure import run_plan
+    from surfacedisplay.display import calibration_io, characterize  # noqa: PLC0415 - loaded when the command runs
+    from surfacedisplay.display.measurements import standard_plan  # noqa: PLC0415 - loaded when the command runs
+    from surfacedisplay.lab.measure import run_plan  # noqa: PLC0415 - loaded when the command runs
 
     _check(args)
-    kind, device = _parse_instrument(args.instrument)
+    device = _parse_instrument(args.instrument)
     angles = None
     if args.angles:
         steps = int(round(args.angle_max_deg / args.angle_step_deg))
         angles = [args.angle_step_deg * k for k in range(-steps, steps + 1)]
     started = time.perf_counter()
-    rig = _open_rig(kind, device, args)
+    rig = _open_rig(device, args)
     try:
         # The plan lies on the grid of the framebuffer actually granted.
         input_bits = int(getattr(rig, "input_bits", args.input_bits))
@@ -134,15 +141,15 @@ def run(args: argparse.Namespace) -> int:
     }
     accuracy = report.to_dict()
     accuracy["headroom"] = model.headroom
-    calibration = Calibration(
+    calibration = calibration_io.Calibration(
         model=model,
         measurements=data,
         instrument=instrument,
-        created_utc=now_utc(),
+        created_utc=calibration_io.now_utc(),
         accuracy=accuracy,
         settings=settings,
     )
-    path = write_calibration(args.out, calibration)
+    path = calibration_io.write_calibration(args.out, calibration)
     elapsed_s = time.perf_counter() - started
     result = {
         "out": str(path),
@@ -169,21 +176,18 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _open_rig(kind: str, device: str | None, args: argparse.Namespace):
-    if kind == "simulated":
-        from surfacedisplay.lab.pr655_twin import InstrumentNoise
-        from surfacedisplay.lab.rigs import SimulatedRig
-        from surfacedisplay.lab.simulated_panel import SimulatedPanel
+def _open_rig(device: str | None, args: argparse.Namespace) -> SimulatedRig | InstrumentRig:
+    """The PR-655 on ``device`` with a patch window, or the simulated rig when ``device`` is None."""
+    from surfacedisplay.display import patch_window  # noqa: PLC0415 - loaded when the command runs
+    from surfacedisplay.lab import pr655_twin, rigs, simulated_panel  # noqa: PLC0415 - loaded when the command runs
 
+    if device is None:
         exposure = 5 if args.exposure_ms is None else args.exposure_ms
-        panel = SimulatedPanel.default(input_bits=args.input_bits)
-        return SimulatedRig(panel, noise=InstrumentNoise(), exposure_ms=exposure, seed=args.seed)
-    from surfacedisplay.display.patch_window import PatchWindow
-    from surfacedisplay.lab.rigs import InstrumentRig
-
-    window = PatchWindow(bits=args.input_bits)
+        panel = simulated_panel.SimulatedPanel.default(input_bits=args.input_bits)
+        return rigs.SimulatedRig(panel, noise=pr655_twin.InstrumentNoise(), exposure_ms=exposure, seed=args.seed)
+    window = patch_window.PatchWindow(bits=args.input_bits)
     try:
-        return InstrumentRig(device, window, exposure_ms=0 if args.exposure_ms is None else args.exposure_ms)
+        return rigs.InstrumentRig(device, window, exposure_ms=0 if args.exposure_ms is None else args.exposure_ms)
     except BaseException:
         window.close()
         raise
@@ -191,8 +195,6 @@ def _open_rig(kind: str, device: str | None, args: argparse.Namespace):
 
 class _Progress:
     def __init__(self, total: int, disabled: bool) -> None:
-        from tqdm import tqdm
-
         self._bar = tqdm(total=total, unit="patch", desc="calibrate", file=sys.stderr, disable=disabled, leave=False)
 
     def update_to(self, done: int, total: int) -> None:

@@ -7,7 +7,15 @@ import json
 import math
 import sys
 import time
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from surfacedisplay.errors import DeviceError, InputError
+
+if TYPE_CHECKING:
+    from surfacedisplay.lighting.classify import BoothLightMonitor
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -35,7 +43,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _latest_value(kind: str, driver: Any, monitor: Any) -> dict[str, Any]:
+def _latest_value(kind: str, driver: Any, monitor: BoothLightMonitor | None) -> dict[str, Any]:
     reading = driver.latest()
     if reading is None:
         return {}
@@ -48,9 +56,9 @@ def _latest_value(kind: str, driver: Any, monitor: Any) -> dict[str, Any]:
         }
     if kind == "head_tracker":
         return {"eye_m": [float(v) for v in value.eye_m]}
-    state = monitor.state() if monitor is not None else None
-    from surfacedisplay.spectral import luminance_cd_m2
+    from surfacedisplay.spectral import luminance_cd_m2  # noqa: PLC0415 - loaded when the command runs
 
+    state = monitor.state() if monitor is not None else None
     return {
         "luminance": float(luminance_cd_m2(value.spectrum)),
         "source": None if state is None else state.source,
@@ -59,31 +67,24 @@ def _latest_value(kind: str, driver: Any, monitor: Any) -> dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     """Handler of ``surfacedisplay devices``."""
-    from surfacedisplay.errors import InputError
-    from surfacedisplay.lab.hardware import load_hardware, open_devices
+    from surfacedisplay.lab import hardware  # noqa: PLC0415 - loaded when the command runs
 
     if not (args.seconds >= 0 and math.isfinite(args.seconds)):
         raise InputError(f"--seconds must be a non-negative number, got {args.seconds}")
     if (args.record is None) != (args.out is None):
         raise InputError("--record SOURCE and --out REFS.csv go together")
-    config = load_hardware(args.hardware) if args.hardware else None
-    devices = open_devices(config, simulate=args.simulate)
+    config = hardware.load_hardware(args.hardware) if args.hardware else None
+    devices = hardware.open_devices(config, simulate=args.simulate)
     if args.record is not None and devices.spectrometer is None:
         raise InputError("--record needs a spectrometer in the hardware file")
     if args.booth_source is not None:
         if devices.booth_light is None:
             raise InputError("--booth-source needs --simulate and a spectrometer")
         devices.booth_light.switch(args.booth_source)
-    monitor = None
-    recorded: list[Any] = []
-    if devices.spectrometer is not None:
-        from surfacedisplay.lighting.classify import BoothLightMonitor, SourceClassifier
-
-        references = devices.references
-        classifier = SourceClassifier(references) if references else SourceClassifier.for_booth()
-        monitor = BoothLightMonitor(devices.spectrometer, classifier)
-        if args.record is not None:
-            devices.spectrometer.add_listener(lambda sample: recorded.append(sample.value.spectrum))
+    monitor = devices.booth_monitor()
+    recorded: list[np.ndarray] = []
+    if devices.spectrometer is not None and args.record is not None:
+        devices.spectrometer.add_listener(lambda sample: recorded.append(sample.value.spectrum))
     with devices:
         time.sleep(args.seconds)
         report = {}
@@ -112,20 +113,15 @@ def run(args: argparse.Namespace) -> int:
     return 3 if any(entry["stale"] for entry in report.values()) else 0
 
 
-def _write_reference(source: str, out: str, spectra: list[Any]) -> None:
-    from pathlib import Path
-
-    import numpy as np
-
-    from surfacedisplay.errors import DeviceError
-    from surfacedisplay.lighting.classify import load_reference_spectra, save_reference_spectra
+def _write_reference(source: str, out: str, spectra: list[np.ndarray]) -> None:
+    from surfacedisplay.lighting import classify  # noqa: PLC0415 - loaded when the command runs
 
     if not spectra:
         raise DeviceError(f"--record {source}: the spectrometer sent no spectrum; nothing written to {out}")
     path = Path(out)
-    existing = load_reference_spectra(path) if path.exists() else {}
+    existing = classify.load_reference_spectra(path) if path.exists() else {}
     existing[source] = np.mean(np.asarray(spectra), axis=0)
-    save_reference_spectra(path, existing)
+    classify.save_reference_spectra(path, existing)
     print(f"recorded {source} from {len(spectra)} spectra into {path}", file=sys.stderr)
 
 

@@ -45,32 +45,66 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "takes the latest booth source, head position and display tilt into the scene, renders it on the GPU "
         "through the display's final pass and swaps. Esc or Q closes it.",
     )
-    parser.add_argument("scene", metavar="SCENE.yaml", help="scene file (or a shipped scene: colorchecker, gloss_sweep, impasto)")
+    parser.add_argument(
+        "scene", metavar="SCENE.yaml", help="scene file (or a shipped scene: colorchecker, gloss_sweep, impasto)"
+    )
     devices = parser.add_mutually_exclusive_group(required=True)
     devices.add_argument("--simulate", action="store_true", help="use the simulated twins of the three sensors")
     devices.add_argument("--hardware", metavar="HW.yaml", help="hardware file naming each sensor's driver and port")
-    parser.add_argument("--calibration", metavar="CAL.json", help="display calibration from 'surfacedisplay calibrate' (default: calibrate the simulated display on the spot)")
-    parser.add_argument("--monitor", type=int, default=0, metavar="N", help="monitor for full screen (glfw's order, default 0)")
+    parser.add_argument(
+        "--calibration",
+        metavar="CAL.json",
+        help="display calibration from 'surfacedisplay calibrate' "
+        "(default: calibrate the simulated display on the spot)",
+    )
+    parser.add_argument(
+        "--monitor", type=int, default=0, metavar="N", help="monitor for full screen (glfw's order, default 0)"
+    )
     parser.add_argument("--windowed", type=_size, metavar="WxH", help="a window of this size instead of full screen")
     parser.add_argument("--frames", type=int, metavar="N", help="stop after N frames")
     parser.add_argument("--seconds", type=float, metavar="S", help="stop after S seconds")
     parser.add_argument("--log", metavar="FILE", help="frame log to write (JSON Lines, one record per frame)")
-    parser.add_argument("--motion", choices=("static", "demo"), default="static", help="with --simulate: move the head, tilt the display, switch the booth")
-    parser.add_argument("--faults", action="store_true", help="with --simulate: also inject device faults (NaN, garbage, dropouts, unplugs)")
+    parser.add_argument(
+        "--motion",
+        choices=("static", "demo"),
+        default="static",
+        help="with --simulate: move the head, tilt the display, switch the booth",
+    )
+    parser.add_argument(
+        "--faults",
+        action="store_true",
+        help="with --simulate: also inject device faults (NaN, garbage, dropouts, unplugs)",
+    )
     latch = parser.add_mutually_exclusive_group()
-    latch.add_argument("--late-latch", action="store_true", help="take each frame's sensor state as late as the next refresh allows")
+    latch.add_argument(
+        "--late-latch", action="store_true", help="take each frame's sensor state as late as the next refresh allows"
+    )
     latch.add_argument(
         "--sync-latch",
         action="store_true",
         help="let a frame wait (at most its render time) for a slow device's sample that is about to arrive",
     )
-    parser.add_argument("--refresh-hz", type=float, help="refresh rate for pacing and dropped frames (default: the monitor's, 60 if unknown)")
-    parser.add_argument("--check-every", type=int, default=0, metavar="N", help="every N frames, read the frame back and count non-finite values")
-    parser.add_argument("--warmup", type=float, default=3.0, metavar="S", help="longest wait for the first sensor samples (default 3 s)")
+    parser.add_argument(
+        "--refresh-hz",
+        type=float,
+        help="refresh rate for pacing and dropped frames (default: the monitor's, 60 if unknown)",
+    )
+    parser.add_argument(
+        "--check-every",
+        type=int,
+        default=0,
+        metavar="N",
+        help="every N frames, read the frame back and count non-finite values",
+    )
+    parser.add_argument(
+        "--warmup", type=float, default=3.0, metavar="S", help="longest wait for the first sensor samples (default 3 s)"
+    )
     parser.add_argument("--no-flare", action="store_true", help="do not subtract the predicted screen flare")
     parser.add_argument("--no-vsync", action="store_true", help="swap without waiting for the retrace")
     parser.add_argument(
-        "--direct", action="store_true", help="draw at the window's size instead of at the surface's texel grid, magnified (same codes, slower)"
+        "--direct",
+        action="store_true",
+        help="draw at the window's size instead of at the surface's texel grid, magnified (same codes, slower)",
     )
     parser.add_argument("--json", action="store_true", help="print the run's summary as JSON")
     parser.set_defaults(func=run)
@@ -78,7 +112,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Handler of ``surfacedisplay live``."""
-    from surfacedisplay.app.session import LiveConfig, LiveSession
+    from surfacedisplay.app import session as live  # noqa: PLC0415 - loaded when the command runs
 
     if args.frames is not None and args.frames < 1:
         raise InputError(f"--frames must be a positive integer, got {args.frames}")
@@ -86,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--seconds must be positive, got {args.seconds}")
     if args.check_every < 0:
         raise InputError(f"--check-every must be >= 0, got {args.check_every}")
-    config = LiveConfig(
+    config = live.LiveConfig(
         scene=args.scene,
         simulate=args.simulate,
         hardware=args.hardware,
@@ -107,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
         vsync=not args.no_vsync,
         direct=args.direct,
     )
-    with LiveSession(config) as session:
+    with live.LiveSession(config) as session:
         result = session.run()
         summary = result.as_dict()
         summary["gl_renderer"] = session.renderer.gl_renderer
@@ -126,5 +160,7 @@ def run(args: argparse.Namespace) -> int:
             if frames:
                 print(f"live: {kind}: {frames} frames used a stale or absent value")
         if summary["nonfinite_check_frames"]:
-            print(f"live: {summary['nonfinite_check_frames']} of {summary['checks']} checked frames had non-finite values")
+            print(
+                f"live: {summary['nonfinite_check_frames']} of {summary['checks']} checked frames had non-finite values"
+            )
     return 1 if summary["nonfinite_check_frames"] else 0

@@ -5,7 +5,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
+
+import numpy as np
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -18,8 +21,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "or the brute-force integrator.",
     )
     parser.add_argument("scene", help="scene YAML file or shipped scene name")
-    parser.add_argument("-o", "--out", required=True, help="output stem: writes OUT.npy (H×W×3 XYZ, Y in cd/m²) and OUT.png")
-    parser.add_argument("--engine", choices=("reference", "brute"), default="reference", help="renderer (default reference)")
+    parser.add_argument(
+        "-o", "--out", required=True, help="output stem: writes OUT.npy (H×W×3 XYZ, Y in cd/m²) and OUT.png"
+    )
+    parser.add_argument(
+        "--engine", choices=("reference", "brute"), default="reference", help="renderer (default reference)"
+    )
     parser.add_argument("--source", help="override the scene's booth source (A, D50, D65, off)")
     parser.add_argument("--json", action="store_true", help="print a JSON summary")
     parser.set_defaults(func=run)
@@ -27,23 +34,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Render and write the files."""
-    import time
-
-    import numpy as np
-
-    from surfacedisplay.render.preview import write_preview
-    from surfacedisplay.render.scene import load_scene
+    from surfacedisplay.render import brute, preview, reference  # noqa: PLC0415 - loaded when the command runs
+    from surfacedisplay.render.scene import load_scene  # noqa: PLC0415 - loaded when the command runs
 
     scene = load_scene(args.scene, source=args.source)
     start = time.perf_counter()
-    if args.engine == "brute":
-        from surfacedisplay.render import brute
-
-        parts = brute.render_components(scene)
-    else:
-        from surfacedisplay.render import reference
-
-        parts = reference.render_components(scene)
+    parts: reference.RenderComponents | brute.BruteComponents
+    parts = brute.render_components(scene) if args.engine == "brute" else reference.render_components(scene)
     seconds = time.perf_counter() - start
     stem = Path(args.out)
     if stem.suffix in (".npy", ".png"):
@@ -52,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     npy_path = stem.with_name(stem.name + ".npy")
     png_path = stem.with_name(stem.name + ".png")
     np.save(npy_path, parts.xyz)
-    white_y = write_preview(png_path, parts.xyz, scene.source.spectrum, float(parts.illuminance_lx.max()))
+    white_y = preview.write_preview(png_path, parts.xyz, scene.source.spectrum, float(parts.illuminance_lx.max()))
     summary = {
         "scene": scene.name,
         "source": scene.source_name,
@@ -72,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(
             f"{scene.name} under {scene.source_name} ({args.engine}, {seconds:.2f} s): "
-            f"mean Y {summary['mean_Y_cd_m2']:.2f} cd/m², max Y {summary['max_Y_cd_m2']:.2f} cd/m² -> {npy_path}, {png_path}"
+            f"mean Y {summary['mean_Y_cd_m2']:.2f} cd/m², max Y {summary['max_Y_cd_m2']:.2f} cd/m² "
+            f"-> {npy_path}, {png_path}"
         )
     return 0

@@ -6,6 +6,8 @@ import argparse
 import json
 import sys
 
+from surfacedisplay.errors import InputError
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``validate`` and its ``color`` subcommand."""
@@ -24,16 +26,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="Table 1's screen output: rendered chart through the calibrated simulated display, "
         "measured by the simulated PR-655 (see surfacedisplay.lab.screen_validation)",
     )
-    color.add_argument("--calibration", help="with --screen: a calibration JSON (default: calibrate the simulated display)")
+    color.add_argument(
+        "--calibration", help="with --screen: a calibration JSON (default: calibrate the simulated display)"
+    )
     color.add_argument("--white-cd-m2", type=float, default=200.0, help="with --screen: perfect-white luminance (200)")
     color.set_defaults(func=run_color)
 
 
 def run_color(args: argparse.Namespace) -> int:
     """Run the colour validation and print it."""
-    from surfacedisplay.errors import InputError
-    from surfacedisplay.spectral import ChannelBasis
-    from surfacedisplay.spectral.validation import format_table, validate_color
+    from surfacedisplay.spectral import ChannelBasis, validation  # noqa: PLC0415 - loaded when the command runs
 
     if args.basis:
         basis = ChannelBasis.load(args.basis)
@@ -42,15 +44,15 @@ def run_color(args: argparse.Namespace) -> int:
             raise InputError(f"--channels: must be a positive integer, got {args.channels}")
         basis = ChannelBasis.default(args.channels)
     if args.screen:
-        from surfacedisplay.display.calibration_io import read_calibration
-        from surfacedisplay.lab.screen_validation import format_screen_table, validate_screen
+        from surfacedisplay.display import calibration_io  # noqa: PLC0415 - loaded when the command runs
+        from surfacedisplay.lab import screen_validation  # noqa: PLC0415 - loaded when the command runs
 
-        model = read_calibration(args.calibration).model if args.calibration else None
-        report = validate_screen(model=model, basis=basis, white_cd_m2=float(args.white_cd_m2))
-        table = format_screen_table
+        model = calibration_io.read_calibration(args.calibration).model if args.calibration else None
+        report = screen_validation.validate_screen(model=model, basis=basis, white_cd_m2=float(args.white_cd_m2))
+        table = screen_validation.format_screen_table
     else:
-        report = validate_color(basis)
-        table = format_table
+        report = validation.validate_color(basis)
+        table = validation.format_table
     if args.json:
         json.dump(report, sys.stdout, indent=2)
         sys.stdout.write("\n")
