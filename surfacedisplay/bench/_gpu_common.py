@@ -13,6 +13,8 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import yaml
+
 from surfacedisplay.errors import InputError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -61,10 +63,11 @@ def shipped_scene(
     -------
     Scene
     """
-    import yaml
-
-    from surfacedisplay.render.scene import load_scene
-    from surfacedisplay.render.scene_yaml import read_scene_document, resolve_scene_path
+    from surfacedisplay.render.scene import load_scene  # noqa: PLC0415 - loaded when the benchmark runs
+    from surfacedisplay.render.scene_yaml import (  # noqa: PLC0415 - loaded when the benchmark runs
+        read_scene_document,
+        resolve_scene_path,
+    )
 
     path = resolve_scene_path(name)
     if pixels is None and channels is None and not render:
@@ -131,6 +134,11 @@ def median(values: list[float]) -> float:
     return float(statistics.median(values))
 
 
+def gpu_result(benchmark: str, gl_info: dict[str, Any], **fields: Any) -> dict[str, Any]:
+    """A GPU benchmark's JSON-able result: its name, the GL it ran on (``gl_info``), the :func:`machine`, ``fields``."""
+    return {"benchmark": benchmark, "gl": gl_info, "machine": machine(), **fields}
+
+
 def machine() -> dict[str, Any]:
     """Where a benchmark ran: OS, CPU model, core count, Python."""
     cpu = platform.processor() or ""
@@ -142,4 +150,6 @@ def machine() -> dict[str, Any]:
                     break
     except OSError:
         pass
-    return {"platform": platform.platform(), "cpu": cpu, "cpu_count": os.cpu_count(), "python": platform.python_version()}
+    return {
+        "platform": platform.platform(), "cpu": cpu, "cpu_count": os.cpu_count(), "python": platform.python_version()
+    }

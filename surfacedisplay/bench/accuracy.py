@@ -35,9 +35,17 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
 
 from surfacedisplay.bench import BENCHES
-from surfacedisplay.bench._output import print_result
+from surfacedisplay.bench._gpu_common import gpu_result, median, parse_size, shipped_scene, time_draws
+from surfacedisplay.bench._output import gl_renderer_line, print_result
+from surfacedisplay.bench._scoring import delta_e00_summary, reference_white
+from surfacedisplay.errors import InputError
+from surfacedisplay.render.settings import RenderSettings
+from surfacedisplay.spectral import delta_e00
 
 SCENES = ("colorchecker", "gloss_sweep", "impasto")
 
@@ -60,13 +68,11 @@ class Setting:
 
     label: str
     channels: int = 6
-    render: dict = field(default_factory=dict)
+    render: dict[str, Any] = field(default_factory=dict)
     map_dtype: str = "f4"
 
-    def describe(self) -> dict:
+    def describe(self) -> dict[str, Any]:
         """JSON-able description (every knob, defaults filled in)."""
-        from surfacedisplay.render.scene import RenderSettings
-
         settings = RenderSettings(**self.render)
         return {
             "channels": self.channels,
@@ -103,47 +109,49 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--time-size", default="320x240", help="WxH texels of the timed frames (default 320x240)")
     parser.add_argument("--frames", type=int, default=20, help="timed frames per setting (default 20)")
     parser.add_argument("--warmup", type=int, default=2, help="untimed frames first (default 2)")
-    parser.add_argument("--time-budget", type=float, default=1.1,
-                        help="most time, relative to the paper's setting, the recommended default may cost (default 1.1)")
+    parser.add_argument(
+        "--time-budget",
+        type=float,
+        default=1.1,
+        help="most time, relative to the paper's setting, the recommended default may cost (default 1.1)",
+    )
     parser.add_argument("--only", nargs="+", help="labels of the settings to run (default all)")
     parser.add_argument("--plot", help="write error against time with the Pareto front to this PNG")
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.add_argument("--markdown", action="store_true", help="print Markdown tables")
 
 
-def _white(scene, illuminance_lx):
-    import numpy as np
-
-    from surfacedisplay.spectral import illuminant_xyz
-
-    xyz = np.asarray(illuminant_xyz(scene.source.spectrum), dtype=float)
-    return xyz / xyz[1] * float(np.max(illuminance_lx)) / np.pi
-
-
-def measure(scene_names, source, time_size, frames, warmup, settings, time_budget) -> dict:
+def measure(
+    scene_names: list[str],
+    source: str,
+    time_size: tuple[int, int],
+    frames: int,
+    warmup: int,
+    settings: list[Setting],
+    time_budget: float,
+) -> dict[str, Any]:
     """Run the sweep; returns its JSON-able result (see the module docstring)."""
-    import numpy as np
-
-    from surfacedisplay.bench._gpu_common import machine, median, shipped_scene, time_draws
-    from surfacedisplay.render import brute
-    from surfacedisplay.render.gpu import GpuRenderer
-    from surfacedisplay.spectral import delta_e00
+    from surfacedisplay.render import brute, gpu  # noqa: PLC0415 - loaded when the benchmark runs
 
     rows = []
-    renderers = {"default": GpuRenderer(), "f4": GpuRenderer(), "f2": GpuRenderer(map_dtype="f2")}
+    renderers = {"default": gpu.GpuRenderer(), "f4": gpu.GpuRenderer(), "f2": gpu.GpuRenderer(map_dtype="f2")}
     try:
         for name in scene_names:
             base = shipped_scene(name, source=source)
             truth = brute.render_components(base)
-            white = _white(base, truth.illuminance_lx)
+            white = reference_white(base, truth.illuminance_lx)
             default_timed = shipped_scene(name, pixels=time_size, source=source)
             for setting in settings:
                 scene = shipped_scene(name, channels=setting.channels, source=source, render=setting.render)
                 xyz = renderers[setting.map_dtype].render(scene).astype(float)
                 delta = delta_e00(xyz, truth.xyz, white)
-                timed = shipped_scene(name, pixels=time_size, channels=setting.channels, source=source, render=setting.render)
+                timed = shipped_scene(
+                    name, pixels=time_size, channels=setting.channels, source=source, render=setting.render
+                )
                 default_ms, setting_ms = time_draws(
-                    [(renderers["default"], default_timed, None), (renderers[setting.map_dtype], timed, None)], frames, warmup
+                    [(renderers["default"], default_timed, None), (renderers[setting.map_dtype], timed, None)],
+                    frames,
+                    warmup,
                 )
                 rows.append(
                     {
@@ -151,7 +159,7 @@ def measure(scene_names, source, time_size, frames, warmup, settings, time_budge
                         "setting": setting.label,
                         "knobs": setting.describe(),
                         "pixels": list(scene.shape[::-1]),
-                        "delta_e00": {"mean": float(delta.mean()), "p95": float(np.percentile(delta, 95)), "max": float(delta.max())},
+                        "delta_e00": delta_e00_summary(delta),
                         "gpu_ms_per_frame": median(setting_ms),
                         "default_ms_per_frame_same_run": median(default_ms),
                         "time_relative_to_default": median(setting_ms) / median(default_ms),
@@ -165,24 +173,21 @@ def measure(scene_names, source, time_size, frames, warmup, settings, time_budge
     summary = aggregate(rows, [s.label for s in settings])
     front = pareto_front(summary)
     chosen = choose_default(summary, front, time_budget)
-    return {
-        "benchmark": "accuracy",
-        "gl": info,
-        "machine": machine(),
-        "source": source,
-        "rows": rows,
-        "summary": summary,
-        "pareto_front": front,
-        "recommended_default": chosen,
-        "shipped_default": DEFAULT.label,
-        "time_budget": time_budget,
-    }
+    return gpu_result(
+        "accuracy",
+        info,
+        source=source,
+        rows=rows,
+        summary=summary,
+        pareto_front=front,
+        recommended_default=chosen,
+        shipped_default=DEFAULT.label,
+        time_budget=time_budget,
+    )
 
 
-def aggregate(rows: list[dict], labels: list[str]) -> list[dict]:
+def aggregate(rows: list[dict[str, Any]], labels: list[str]) -> list[dict[str, Any]]:
     """Per setting: mean over scenes of mean and p95 ΔE00, mean ms/frame, mean time relative to the default."""
-    import numpy as np
-
     out = []
     for label in labels:
         mine = [r for r in rows if r["setting"] == label]
@@ -201,22 +206,24 @@ def aggregate(rows: list[dict], labels: list[str]) -> list[dict]:
     return out
 
 
-def pareto_front(summary: list[dict]) -> list[str]:
+def pareto_front(summary: list[dict[str, Any]]) -> list[str]:
     """Labels of the settings that no other setting beats in both error and (relative) time."""
     front = []
     for a in summary:
+        error, time_ = a["mean_delta_e00"], a["time_relative_to_default"]
         dominated = any(
-            b["mean_delta_e00"] <= a["mean_delta_e00"]
-            and b["time_relative_to_default"] <= a["time_relative_to_default"]
-            and (b["mean_delta_e00"] < a["mean_delta_e00"] or b["time_relative_to_default"] < a["time_relative_to_default"])
+            b["mean_delta_e00"] <= error
+            and b["time_relative_to_default"] <= time_
+            and (b["mean_delta_e00"] < error or b["time_relative_to_default"] < time_)
             for b in summary
         )
         if not dominated:
             front.append(a["setting"])
-    return sorted(front, key=lambda label: next(s["time_relative_to_default"] for s in summary if s["setting"] == label))
+    relative_time = {s["setting"]: s["time_relative_to_default"] for s in reversed(summary)}  # the first of a label
+    return sorted(front, key=lambda label: relative_time[label])
 
 
-def choose_default(summary: list[dict], front: list[str], time_budget: float) -> str | None:
+def choose_default(summary: list[dict[str, Any]], front: list[str], time_budget: float) -> str | None:
     """The most accurate front setting costing at most ``time_budget`` × the default; else the fastest front one."""
     points = [s for s in summary if s["setting"] in front]
     if not points:
@@ -227,12 +234,12 @@ def choose_default(summary: list[dict], front: list[str], time_budget: float) ->
     return min(points, key=lambda p: p["time_relative_to_default"])["setting"]
 
 
-def plot(result: dict, path: str) -> None:
+def plot(result: dict[str, Any], path: str) -> None:
     """Error against relative time, the Pareto front joined, the defaults labelled."""
-    import matplotlib
+    import matplotlib  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
     summary = result["summary"]
     front = set(result["pareto_front"])
@@ -250,12 +257,14 @@ def plot(result: dict, path: str) -> None:
                                 (result["recommended_default"], "*", "recommended default")):
         point = next((s for s in summary if s["setting"] == label), None)
         if point is not None:
-            ax.scatter(point["time_relative_to_default"], point["mean_delta_e00"], marker=marker, s=260, facecolors="none",
-                       edgecolors="black", zorder=4, label=f"{text}: {label}")
+            ax.scatter(point["time_relative_to_default"], point["mean_delta_e00"], marker=marker, s=260,
+                       facecolors="none", edgecolors="black", zorder=4, label=f"{text}: {label}")
     ax.axvline(result["time_budget"], color="black", lw=0.8, ls=":", label=f"time budget {result['time_budget']}×")
     ax.set_yscale("log")
     w, h = result["rows"][0]["time_pixels"]
-    ax.set_xlabel(f"GPU time per frame relative to the paper's setting (interleaved; {w}×{h}, {result['gl']['GL_RENDERER']})")
+    ax.set_xlabel(
+        f"GPU time per frame relative to the paper's setting (interleaved; {w}×{h}, {result['gl']['GL_RENDERER']})"
+    )
     ax.set_ylabel(f"mean CIEDE2000 against brute force (mean over scenes, {result['source']})")
     ax.set_title("What accuracy costs in time")
     ax.grid(True, which="both", alpha=0.3)
@@ -267,14 +276,12 @@ def plot(result: dict, path: str) -> None:
 
 @BENCHES.register(
     "accuracy",
-    description="GPU renderer: ΔE00 against brute force and ms/frame over channels, lights, samples, sectors, hybrid, map precision",
+    description="GPU renderer: ΔE00 against brute force and ms/frame over channels, lights, samples, sectors, "
+    "hybrid, map precision",
     arguments=add_arguments,
 )
 def run(args: argparse.Namespace) -> int:
     """Handler of ``bench accuracy``."""
-    from surfacedisplay.bench._gpu_common import parse_size
-    from surfacedisplay.errors import InputError
-
     settings = sweep()
     if args.only:
         known = {s.label for s in settings}
@@ -282,17 +289,16 @@ def run(args: argparse.Namespace) -> int:
         if unknown:
             raise InputError(f"--only: unknown setting {unknown[0]!r} (known: {', '.join(sorted(known))})")
         settings = [s for s in settings if s.label in args.only]
-    result = measure(args.scenes, args.source, parse_size(args.time_size, "--time-size"), args.frames, args.warmup, settings,
-                     args.time_budget)
+    time_size = parse_size(args.time_size, "--time-size")
+    result = measure(args.scenes, args.source, time_size, args.frames, args.warmup, settings, args.time_budget)
     if args.plot:
         plot(result, args.plot)
-    print_result(result, args, format_markdown, format_table)
-    return 0
+    return print_result(result, args, format_markdown, format_table)
 
 
-def format_table(result: dict) -> str:
+def format_table(result: dict[str, Any]) -> str:
     """Plain-text tables."""
-    lines = [f"GL_RENDERER: {result['gl']['GL_RENDERER']}  source {result['source']}",
+    lines = [f"{gl_renderer_line(result)}  source {result['source']}",
              f"{'scene':<13}{'setting':<28}{'ΔE mean':>9}{'ΔE p95':>9}{'ΔE max':>9}{'ms':>9}{'×default':>10}"]
     for r in result["rows"]:
         d = r["delta_e00"]
@@ -307,19 +313,21 @@ def format_table(result: dict) -> str:
     return "\n".join(lines)
 
 
-def format_markdown(result: dict) -> str:
+def format_markdown(result: dict[str, Any]) -> str:
     """Markdown tables (for benchmarks/RESULTS.md)."""
-    lines = ["| scene | setting | ΔE00 mean | ΔE00 p95 | ΔE00 max | GPU ms/frame | × default |", "|---|---|---|---|---|---|---|"]
+    lines = ["| scene | setting | ΔE00 mean | ΔE00 p95 | ΔE00 max | GPU ms/frame | × default |",
+             "|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
         d = r["delta_e00"]
         lines.append(f"| {r['scene']} | {r['setting']} | {d['mean']:.3f} | {d['p95']:.3f} | {d['max']:.3f} | "
                      f"{r['gpu_ms_per_frame']:.1f} | {r['time_relative_to_default']:.2f} |")
     front = set(result["pareto_front"])
-    lines += ["", "| setting (mean over scenes) | ΔE00 mean | ΔE00 p95 | GPU ms/frame | × default | Pareto front |", "|---|---|---|---|---|---|"]
+    lines += ["", "| setting (mean over scenes) | ΔE00 mean | ΔE00 p95 | GPU ms/frame | × default | Pareto front |",
+              "|---|---|---|---|---|---|"]
     for s in result["summary"]:
         mark = "**yes**" if s["setting"] in front else ""
-        lines.append(f"| {s['setting']} | {s['mean_delta_e00']:.3f} | {s['p95_delta_e00']:.3f} | {s['ms_per_frame']:.1f} | "
-                     f"{s['time_relative_to_default']:.2f} | {mark} |")
-    lines += ["", f"Recommended default (most accurate front setting costing at most {result['time_budget']}× the paper's "
-              f"setting): **{result['recommended_default']}**"]
+        lines.append(f"| {s['setting']} | {s['mean_delta_e00']:.3f} | {s['p95_delta_e00']:.3f} | "
+                     f"{s['ms_per_frame']:.1f} | {s['time_relative_to_default']:.2f} | {mark} |")
+    lines += ["", f"Recommended default (most accurate front setting costing at most {result['time_budget']}× the "
+              f"paper's setting): **{result['recommended_default']}**"]
     return "\n".join(lines)

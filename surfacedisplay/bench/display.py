@@ -18,8 +18,16 @@ import json
 import math
 import platform
 import time
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from surfacedisplay.bench import BENCHES
+from surfacedisplay.errors import InputError
+from surfacedisplay.spectral import delta_e00
+
+if TYPE_CHECKING:
+    from surfacedisplay.display.model import DisplayModel
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,20 +38,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="machine-readable output")
 
 
-def _model(path: str | None, seed: int):
+def _model(path: str | None, seed: int) -> tuple[DisplayModel, str]:
+    """The calibration file's model, or the simulated display's with the angular sweeps (peak not restricted)."""
+    from surfacedisplay.display import calibration_io  # noqa: PLC0415 - loaded when the benchmark runs
+    from surfacedisplay.lab import calibration  # noqa: PLC0415 - loaded when the benchmark runs
+
     if path:
-        from surfacedisplay.display.calibration_io import read_calibration
-
-        return read_calibration(path).model, f"file {path}"
-    from surfacedisplay.display.characterize import characterize
-    from surfacedisplay.display.measurements import standard_plan
-    from surfacedisplay.lab.measure import run_plan
-    from surfacedisplay.lab.rigs import SimulatedRig
-
-    with SimulatedRig(seed=seed) as rig:
-        data = run_plan(standard_plan(angles_deg=range(-30, 31, 5), seed=seed), rig)
-    model, _ = characterize(data)
-    return model, "fresh simulated calibration with angles"
+        return calibration_io.read_calibration(path).model, f"file {path}"
+    simulated = calibration.calibrate_simulated_display(seed=seed, peak_cd_m2=None, angles_deg=range(-30, 31, 5))
+    return simulated.model, "fresh simulated calibration with angles"
 
 
 @BENCHES.register(
@@ -53,19 +56,17 @@ def _model(path: str | None, seed: int):
 )
 def run(args: argparse.Namespace) -> int:
     """Handler of ``surfacedisplay bench display``."""
-    import numpy as np
-
-    from surfacedisplay.display.final_pass import final_pass
-    from surfacedisplay.display.lut import COUNT_MAX
-    from surfacedisplay.errors import InputError
-    from surfacedisplay.spectral import delta_e00
+    from surfacedisplay.display.final_pass import final_pass  # noqa: PLC0415 - loaded when the benchmark runs
+    from surfacedisplay.display.lut import COUNT_MAX  # noqa: PLC0415 - loaded when the benchmark runs
 
     if args.colours < 1:
         raise InputError(f"--colours must be positive, got {args.colours}")
     model, source = _model(args.calibration, args.seed)
     rng = np.random.default_rng(args.seed)
     white = model.peak_white_xyz()
-    views = {"on axis": (0.0, 0.0), "30° landscape": (math.radians(30), 0.0), "30° portrait": (math.radians(30), math.pi / 2)}
+    views = {
+        "on axis": (0.0, 0.0), "30° landscape": (math.radians(30), 0.0), "30° portrait": (math.radians(30), math.pi / 2)
+    }
     round_trip = {}
     for name, (theta, phi) in views.items():
         scalars = rng.uniform(0.0, model.headroom, size=(args.colours, 3))
@@ -79,7 +80,9 @@ def run(args: argparse.Namespace) -> int:
             ("10-bit", codes10 / 1023.0 * COUNT_MAX),
         ):
             delta_e = delta_e00(model.counts_to_xyz(counts, theta, phi), xyz, white)
-            row[label] = {"mean": float(np.mean(delta_e)), "p99": float(np.percentile(delta_e, 99)), "max": float(np.max(delta_e))}
+            row[label] = {
+                "mean": float(np.mean(delta_e)), "p99": float(np.percentile(delta_e, 99)), "max": float(np.max(delta_e))
+            }
         round_trip[name] = row
     height, width = 512, 512
     target = rng.uniform(0.0, model.headroom, size=(height, width, 3)) @ model.primary_matrix_xyz.T + 1.0
@@ -95,14 +98,18 @@ def run(args: argparse.Namespace) -> int:
         "headroom": model.headroom,
         "round_trip": round_trip,
         "final_pass_numpy_s_per_megapixel": float(np.median(timings)) / (height * width / 1e6),
-        "machine": f"{platform.machine()} {platform.processor() or platform.node()}, Python {platform.python_version()}",
+        "machine": f"{platform.machine()} {platform.processor() or platform.node()}, "
+        f"Python {platform.python_version()}",
     }
     if args.json:
         print(json.dumps(result, indent=1))
     else:
         print(f"display round trip ({source}; headroom {model.headroom:.3f}), ΔE00 mean / p99 / max")
         for name, row in round_trip.items():
-            cells = "  ".join(f"{k}: {row[k]['mean']:.4f} / {row[k]['p99']:.4f} / {row[k]['max']:.4f}" for k in ("float", "11-bit", "10-bit"))
+            cells = "  ".join(
+                f"{k}: {row[k]['mean']:.4f} / {row[k]['p99']:.4f} / {row[k]['max']:.4f}"
+                for k in ("float", "11-bit", "10-bit")
+            )
             print(f"  {name:<14} n={row['n']} out of gamut {row['out_of_gamut']}  {cells}")
         print(f"numpy final pass: {result['final_pass_numpy_s_per_megapixel']:.3f} s per megapixel")
     return 0

@@ -16,7 +16,8 @@ from __future__ import annotations
 import argparse
 
 from surfacedisplay.bench import BENCHES
-from surfacedisplay.bench._output import print_result
+from surfacedisplay.bench._gpu_common import gpu_result, median, parse_size, shipped_scene, time_draws
+from surfacedisplay.bench._output import gl_renderer_line, print_result
 
 SCENES = ("colorchecker", "gloss_sweep", "impasto")
 
@@ -33,14 +34,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def measure(scene_names: list[str], size: tuple[int, int], frames: int, warmup: int) -> dict:
     """Run the benchmark; returns its JSON-able result."""
-    from surfacedisplay.bench._gpu_common import machine, median, shipped_scene, time_draws
-    from surfacedisplay.render.gpu import GpuRenderer, all_effects_variant, variant_for
+    from surfacedisplay.render import gpu as gpu_renderer  # noqa: PLC0415 - loaded when the benchmark runs
 
     records = []
-    with GpuRenderer() as gpu:
+    with gpu_renderer.GpuRenderer() as gpu:
         for name in scene_names:
             scene = shipped_scene(name, pixels=size)
-            own, full = variant_for(scene), all_effects_variant(scene)
+            own, full = gpu_renderer.variant_for(scene), gpu_renderer.all_effects_variant(scene)
             own_ms, full_ms = time_draws([(gpu, scene, own), (gpu, scene, full)], frames, warmup)
             records.append(
                 {
@@ -58,8 +58,7 @@ def measure(scene_names: list[str], size: tuple[int, int], frames: int, warmup: 
                     "warmup": warmup,
                 }
             )
-        info = gpu.gl_info
-    return {"benchmark": "effects", "gl": info, "machine": machine(), "scenes": records}
+        return gpu_result("effects", gpu.gl_info, scenes=records)
 
 
 @BENCHES.register(
@@ -69,21 +68,19 @@ def measure(scene_names: list[str], size: tuple[int, int], frames: int, warmup: 
 )
 def run(args: argparse.Namespace) -> int:
     """Handler of ``bench effects``."""
-    from surfacedisplay.bench._gpu_common import parse_size
-
     result = measure(args.scenes, parse_size(args.size, "--size"), args.frames, args.warmup)
-    print_result(result, args, format_markdown, format_table)
-    return 0
+    return print_result(result, args, format_markdown, format_table)
 
 
 def format_table(result: dict) -> str:
     """Plain-text table."""
-    lines = [f"GL_RENDERER: {result['gl']['GL_RENDERER']}",
+    lines = [gl_renderer_line(result),
              f"{'scene':<14}{'pixels':>10}{'own ms':>10}{'all ms':>10}{'speedup':>9}{'(minima)':>10}  effects"]
     for r in result["scenes"]:
         lines.append(
             f"{r['scene']:<14}{r['pixels'][0]:>5}x{r['pixels'][1]:<4}{r['specialised_ms_per_frame']:>10.1f}"
-            f"{r['all_effects_ms_per_frame']:>10.1f}{r['speedup']:>8.2f}x{r['speedup_of_minima']:>9.2f}x  {' '.join(r['effects'])}"
+            f"{r['all_effects_ms_per_frame']:>10.1f}{r['speedup']:>8.2f}x{r['speedup_of_minima']:>9.2f}x  "
+            f"{' '.join(r['effects'])}"
         )
     return "\n".join(lines)
 

@@ -45,7 +45,11 @@ import time
 from pathlib import Path
 from typing import Any
 
+from surfacedisplay.app.frame_log import read_frame_log
+from surfacedisplay.app.latency import frame_times, send_index, send_to_swap, sensor_to_swap
 from surfacedisplay.bench import BENCHES
+from surfacedisplay.bench._gpu_common import parse_size
+from surfacedisplay.errors import DeviceError, InputError
 
 #: Sizes measured by default.
 DEFAULT_SIZES = ("400x300", "800x600")
@@ -62,44 +66,37 @@ FROM_FRAME = 1
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``bench latency``."""
-    parser.add_argument("--sizes", default=",".join(DEFAULT_SIZES), help="frame sizes WxH, comma separated (default 400x300,800x600)")
+    parser.add_argument(
+        "--sizes", default=",".join(DEFAULT_SIZES), help="frame sizes WxH, comma separated (default 400x300,800x600)"
+    )
     parser.add_argument("--seconds", type=float, default=15.0, help="seconds of live loop per size (default 15)")
     parser.add_argument("--scene", default="gloss_sweep", help="scene (default gloss_sweep)")
     parser.add_argument("--tracker-hz", type=float, default=250.0, help="opentrack datagram rate (default 250)")
     parser.add_argument(
         "--modes",
         default=",".join(MODES),
-        help="loop modes, comma separated: free (latch right after the previous swap), late-latch (paced to the refresh) "
-        "and sync-latch (free, waiting for a slow sensor's sample that is about to arrive); default all three",
+        help="loop modes, comma separated: free (latch right after the previous swap), late-latch (paced to the "
+        "refresh) and sync-latch (free, waiting for a slow sensor's sample that is about to arrive); default all three",
     )
-    parser.add_argument("--direct", action="store_true", help="draw at the window's size (live --direct) instead of at the texel grid")
-    parser.add_argument("--display", help="an X display to use (a window of each size) instead of private Xvfb servers")
+    parser.add_argument(
+        "--direct", action="store_true", help="draw at the window's size (live --direct) instead of at the texel grid"
+    )
+    parser.add_argument(
+        "--display", help="an X display to use (a window of each size) instead of private Xvfb servers"
+    )
     parser.add_argument("--calibration", help="display calibration (default: calibrate the simulated display once)")
     parser.add_argument("--keep", metavar="DIR", help="keep the frame logs and send logs in DIR")
     parser.add_argument("--json", action="store_true", help="machine-readable output")
 
 
 def _parse_sizes(text: str) -> list[tuple[int, int]]:
-    from surfacedisplay.errors import InputError
-
-    sizes = []
-    for item in text.split(","):
-        try:
-            width, height = (int(v) for v in item.strip().lower().split("x"))
-        except ValueError:
-            raise InputError(f"--sizes: expected WxH[,WxH...], got {item!r}") from None
-        if width < 1 or height < 1:
-            raise InputError(f"--sizes: sizes must be positive, got {item!r}")
-        sizes.append((width, height))
-    return sizes
+    return [parse_size(item.strip(), "--sizes") for item in text.split(",")]
 
 
 class _Xvfb:
     """A private Xvfb server with one screen of a given size."""
 
     def __init__(self, width: int, height: int) -> None:
-        from surfacedisplay.errors import DeviceError
-
         binary = shutil.which("Xvfb")
         if binary is None:
             raise DeviceError("bench latency: Xvfb is not installed (apt-get install xvfb) and no --display was given")
@@ -124,10 +121,11 @@ class _Xvfb:
 
 
 def _calibrate(folder: Path) -> Path:
-    from surfacedisplay.errors import DeviceError
-
     path = folder / "calibration.json"
-    command = [sys.executable, "-m", "surfacedisplay.cli.main", "calibrate", "--instrument", "simulated", "--out", str(path), "--peak-cd-m2", "320", "--no-progress"]
+    command = [
+        sys.executable, "-m", "surfacedisplay.cli.main", "calibrate", "--instrument", "simulated", "--out", str(path),
+        "--peak-cd-m2", "320", "--no-progress",
+    ]  # fmt: skip
     proc = subprocess.run(command, capture_output=True, text=True, timeout=300)
     if proc.returncode != 0:
         raise DeviceError(f"bench latency: calibrating the simulated display failed: {proc.stderr.strip()[-300:]}")
@@ -135,8 +133,6 @@ def _calibrate(folder: Path) -> Path:
 
 
 def _parse_modes(text: str) -> list[str]:
-    from surfacedisplay.errors import InputError
-
     modes = [item.strip() for item in text.split(",") if item.strip()]
     for mode in modes:
         if mode not in MODES:
@@ -146,16 +142,17 @@ def _parse_modes(text: str) -> list[str]:
     return modes
 
 
-def _run_size(size: tuple[int, int], mode: str, args: argparse.Namespace, calibration: Path, folder: Path) -> dict[str, Any]:
-    from surfacedisplay.app.frame_log import read_frame_log
-    from surfacedisplay.app.latency import frame_times, send_index, send_to_swap, sensor_to_swap
-    from surfacedisplay.errors import DeviceError
-
+def _run_size(
+    size: tuple[int, int], mode: str, args: argparse.Namespace, calibration: Path, folder: Path
+) -> dict[str, Any]:
     width, height = size
     folder.mkdir(parents=True, exist_ok=True)
     twins_dir = folder / "twins"
     host = subprocess.Popen(
-        [sys.executable, "-m", "surfacedisplay.lab.twin_host", str(twins_dir), "--scene", args.scene, "--motion", "demo", "--tracker-hz", str(args.tracker_hz)],
+        [
+            sys.executable, "-m", "surfacedisplay.lab.twin_host", str(twins_dir), "--scene", args.scene,
+            "--motion", "demo", "--tracker-hz", str(args.tracker_hz),
+        ],  # fmt: skip
         stdin=subprocess.PIPE,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
@@ -166,7 +163,8 @@ def _run_size(size: tuple[int, int], mode: str, args: argparse.Namespace, calibr
         deadline = time.monotonic() + 60.0
         while not (twins_dir / "ready").exists():
             if host.poll() is not None or time.monotonic() > deadline:
-                raise DeviceError(f"bench latency: the twin host did not start: {host.stderr.read()[-300:] if host.stderr else ''}")
+                errors = host.stderr.read()[-300:] if host.stderr else ""
+                raise DeviceError(f"bench latency: the twin host did not start: {errors}")
             time.sleep(0.05)
         if args.display:
             display, where = args.display, ["--windowed", f"{width}x{height}"]
@@ -175,15 +173,20 @@ def _run_size(size: tuple[int, int], mode: str, args: argparse.Namespace, calibr
             display, where = server.display, []
         log = folder / "frames.jsonl"
         command = [
-            sys.executable, "-m", "surfacedisplay.cli.main", "live", args.scene, "--hardware", str(twins_dir / "hardware.yaml"),
-            "--calibration", str(calibration), "--seconds", str(args.seconds), "--log", str(log), "--json", *where,
+            sys.executable, "-m", "surfacedisplay.cli.main", "live", args.scene,
+            "--hardware", str(twins_dir / "hardware.yaml"), "--calibration", str(calibration),
+            "--seconds", str(args.seconds), "--log", str(log), "--json", *where,
         ]  # fmt: skip
         command.extend(MODE_OPTIONS[mode])
         if args.direct:
             command.append("--direct")
-        proc = subprocess.run(command, env=dict(os.environ, DISPLAY=display), capture_output=True, text=True, timeout=args.seconds + 120)
+        proc = subprocess.run(
+            command, env=dict(os.environ, DISPLAY=display), capture_output=True, text=True, timeout=args.seconds + 120
+        )
         if proc.returncode != 0:
-            raise DeviceError(f"bench latency: the live loop failed at {width}x{height}: {proc.stderr.strip()[-400:]}")
+            raise DeviceError(
+                f"bench latency: the live loop failed at {width}x{height}: {proc.stderr.strip()[-400:]}"
+            )
     finally:
         if server is not None:
             server.close()
@@ -246,7 +249,9 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
         folder.mkdir(parents=True, exist_ok=True)
         calibration = Path(args.calibration) if args.calibration else _calibrate(folder)
         results = [
-            _run_size(size, mode, args, calibration, folder / f"{size[0]}x{size[1]}-{mode}") for size in sizes for mode in modes
+            _run_size(size, mode, args, calibration, folder / f"{size[0]}x{size[1]}-{mode}")
+            for size in sizes
+            for mode in modes
         ]
     return {
         "scene": args.scene,
@@ -275,7 +280,8 @@ def format_table(result: dict[str, Any]) -> str:
         f"{'direct draw' if result['direct'] else 'texel-grid presenter'}; {result['machine']}; "
         f"GL_RENDERER {result['sizes'][0]['gl_renderer'] if result['sizes'] else 'n/a'}",
         "",
-        "| size | mode | frame ms (median / p99) | latch→swap ms | dropped | device | arrival→swap ms (median / p99) | send→swap ms (median / p99) | age at latch ms | target ms | meets (arrival / send) |",
+        "| size | mode | frame ms (median / p99) | latch→swap ms | dropped | device | arrival→swap ms (median / p99) "
+        "| send→swap ms (median / p99) | age at latch ms | target ms | meets (arrival / send) |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for entry in result["sizes"]:
@@ -283,10 +289,13 @@ def format_table(result: dict[str, Any]) -> str:
         for kind, device in entry["devices"].items():
             arrival, sent = device["arrival_to_swap"], device["send_to_swap"]
             lines.append(
-                f"| {entry['size'][0]}×{entry['size'][1]} | {entry['mode']} | {_ms(frame['median_ms'])} / {_ms(frame['p99_ms'])} | "
-                f"{_ms(entry['latch_to_swap']['median_ms'])} | {entry['dropped_refreshes']} | {kind} | {_ms(arrival['median_ms'])} / {_ms(arrival['p99_ms'])} | "
+                f"| {entry['size'][0]}×{entry['size'][1]} | {entry['mode']} | "
+                f"{_ms(frame['median_ms'])} / {_ms(frame['p99_ms'])} | "
+                f"{_ms(entry['latch_to_swap']['median_ms'])} | {entry['dropped_refreshes']} | {kind} | "
+                f"{_ms(arrival['median_ms'])} / {_ms(arrival['p99_ms'])} | "
                 f"{_ms(sent['median_ms'])} / {_ms(sent['p99_ms'])} | {_ms(arrival['age_at_latch']['median_ms'])} | "
-                f"{_ms(entry['target_ms'])} | {_yes(device['meets_target'])} / {_yes(device.get('meets_target_from_send'))} |"
+                f"{_ms(entry['target_ms'])} | {_yes(device['meets_target'])} / "
+                f"{_yes(device.get('meets_target_from_send'))} |"
             )
     return "\n".join(lines)
 
@@ -298,8 +307,6 @@ def format_table(result: dict[str, Any]) -> str:
 )
 def run(args: argparse.Namespace) -> int:
     """Handler of ``surfacedisplay bench latency``."""
-    from surfacedisplay.errors import InputError
-
     if not args.seconds > 0:
         raise InputError(f"--seconds must be positive, got {args.seconds}")
     if not args.tracker_hz > 0:

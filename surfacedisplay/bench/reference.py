@@ -15,9 +15,19 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from surfacedisplay.bench import BENCHES
+from surfacedisplay.bench._gpu_common import parse_size
 from surfacedisplay.bench._output import print_result
+from surfacedisplay.bench._scoring import delta_e00_summary, reference_white
+from surfacedisplay.spectral import delta_e00
+
+if TYPE_CHECKING:
+    from surfacedisplay.render.scene import Scene
 
 SCENES = ("colorchecker", "gloss_sweep", "impasto")
 SOURCES = ("A", "D50", "D65")
@@ -33,28 +43,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--markdown", action="store_true", help="print Markdown tables (for benchmarks/RESULTS.md)")
 
 
-def _white(scene, illuminance_lx):
-    import numpy as np
-
-    from surfacedisplay.spectral import illuminant_xyz
-
-    xyz = illuminant_xyz(scene.source.spectrum)
-    return xyz / xyz[1] * float(np.max(illuminance_lx)) / np.pi
-
-
-def _stats(delta):
-    import numpy as np
-
-    return {"mean": float(np.mean(delta)), "p95": float(np.percentile(delta, 95)), "max": float(np.max(delta))}
-
-
-def measure_scene(scene, repeat: int) -> dict:
+def measure_scene(scene: Scene, repeat: int) -> dict[str, Any]:
     """Errors and timings of one scene (see the module docstring).
 
     Parameters
     ----------
     scene
-        A :class:`surfacedisplay.render.scene.Scene`.
+        The scene.
     repeat
         Timing runs of the reference renderer.
 
@@ -63,10 +58,7 @@ def measure_scene(scene, repeat: int) -> dict:
     dict
         JSON-able record.
     """
-    import numpy as np
-
-    from surfacedisplay.render import brute, reference
-    from surfacedisplay.spectral import delta_e00
+    from surfacedisplay.render import brute, reference  # noqa: PLC0415 - loaded when the benchmark runs
 
     reference.render(scene)  # warm caches (horizon map, median cut, pyramid)
     times = []
@@ -77,13 +69,13 @@ def measure_scene(scene, repeat: int) -> dict:
     start = time.perf_counter()
     truth = brute.render_components(scene)
     brute_seconds = time.perf_counter() - start
-    white = _white(scene, truth.illuminance_lx)
-    record = {
+    white = reference_white(scene, truth.illuminance_lx)
+    record: dict[str, Any] = {
         "scene": scene.name,
         "source": scene.source_name,
         "pixels": list(scene.shape),
         "light_texels": list(scene.source.luminance_cd_m2.shape),
-        "delta_e00": _stats(delta_e00(xyz, truth.xyz, white)),
+        "delta_e00": delta_e00_summary(delta_e00(xyz, truth.xyz, white)),
         "reference_seconds_per_frame": min(times),
         "brute_seconds_per_frame": brute_seconds,
         "effects": sorted(e.value for e in scene.effects()),
@@ -91,19 +83,18 @@ def measure_scene(scene, repeat: int) -> dict:
     alpha = scene.surface.alpha
     if scene.surface.has_relief is False and np.unique(alpha).size > 1 and np.all(alpha == alpha[:1]):
         parts = reference.render_components(scene, all_estimates=True)
-        count = alpha.size
-        idx = np.arange(count)
+        idx = np.arange(alpha.size)
         methods = {
             "median_cut": parts.specular_median_cut,
             "fis": parts.specular_fis,
             "hybrid": parts.specular,
         }
-        strips = {}
+        strips: dict[str, dict[str, float]] = {}
         overall = {}
         for method, specular in methods.items():
-            frame = reference.channels_to_xyz(scene, idx, parts.illuminance_lx.ravel(), specular.ravel()).reshape(truth.xyz.shape)
-            delta = delta_e00(frame, truth.xyz, white)
-            overall[method] = _stats(delta)
+            frame = reference.channels_to_xyz(scene, idx, parts.illuminance_lx.ravel(), specular.ravel())
+            delta = delta_e00(frame.reshape(truth.xyz.shape), truth.xyz, white)
+            overall[method] = delta_e00_summary(delta)
             for value in np.unique(alpha):
                 strips.setdefault(f"{value:g}", {})[method] = float(delta[alpha == value].mean())
         for value in np.unique(alpha):
@@ -112,10 +103,10 @@ def measure_scene(scene, repeat: int) -> dict:
     return record
 
 
-def time_horizon(width: int, height: int, sectors: int = 18) -> dict:
+def time_horizon(width: int, height: int, sectors: int = 18) -> dict[str, Any]:
     """Seconds for a ``width × height`` brush-stroke horizon map (best of two after a warm-up)."""
-    from surfacedisplay.materials import horizon_map
-    from surfacedisplay.render.surfaces import brush_strokes
+    from surfacedisplay.materials import horizon_map  # noqa: PLC0415 - loaded when the benchmark runs
+    from surfacedisplay.render.surfaces import brush_strokes  # noqa: PLC0415 - loaded when the benchmark runs
 
     size_m = (width * 1e-4, height * 1e-4)
     relief, _ = brush_strokes((width, height), size_m, 40, 1e-3, seed=3)
@@ -136,75 +127,100 @@ def time_horizon(width: int, height: int, sectors: int = 18) -> dict:
 )
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark and print the table (or JSON)."""
-    from surfacedisplay.errors import InputError
-    from surfacedisplay.render.scene import load_scene
+    from surfacedisplay.render.scene import load_scene  # noqa: PLC0415 - loaded when the benchmark runs
 
     records = []
     for name in args.scenes:
         for source in args.sources:
             scene = load_scene(name, source=source)
             records.append(measure_scene(scene, args.repeat))
-    result = {"scenes": records}
+    result: dict[str, Any] = {"scenes": records}
     if args.horizon_size not in ("0", ""):
-        try:
-            width, height = (int(v) for v in args.horizon_size.lower().split("x"))
-        except ValueError:
-            raise InputError(f"--horizon-size: expected WxH, got {args.horizon_size!r}") from None
-        result["horizon_map"] = time_horizon(width, height)
-    print_result(result, args, format_markdown, format_table)
-    return 0
+        result["horizon_map"] = time_horizon(*parse_size(args.horizon_size, "--horizon-size"))
+    return print_result(result, args, format_markdown, format_table)
 
 
-def format_table(result: dict) -> str:
-    """Plain-text tables of a benchmark result."""
-    lines = [
+@dataclass(frozen=True)
+class _Style:
+    """One printed form of the result: each table's heading lines and row format (:meth:`str.format` fields).
+
+    The scene rows have the fields ``scene``, ``source``, ``width``, ``height``,
+    ``mean``, ``p95``, ``max``, ``reference_s`` and ``brute_s``; the gloss
+    heading ``source``; the gloss rows ``alpha``, ``median_cut``, ``fis``,
+    ``hybrid`` and ``hybrid_weight`` (the overall row all but the first and
+    last); the horizon lines ``width``, ``height``, ``sectors`` and ``seconds``.
+    """
+
+    scene_heading: tuple[str, ...]
+    scene_row: str
+    gloss_heading: tuple[str, ...]
+    gloss_row: str
+    gloss_overall: str
+    horizon: tuple[str, ...]
+
+
+_TABLE = _Style(
+    scene_heading=(
         f"{'scene':<14}{'source':<7}{'pixels':>9}{'ΔE mean':>9}{'ΔE p95':>9}{'ΔE max':>9}{'ref s':>9}{'brute s':>9}",
-    ]
-    for r in result["scenes"]:
-        d = r["delta_e00"]
-        lines.append(
-            f"{r['scene']:<14}{r['source']:<7}{r['pixels'][1]:>4}x{r['pixels'][0]:<4}{d['mean']:>9.3f}{d['p95']:>9.3f}"
-            f"{d['max']:>9.3f}{r['reference_seconds_per_frame']:>9.3f}{r['brute_seconds_per_frame']:>9.2f}"
-        )
-    for r in result["scenes"]:
-        if "gloss" not in r:
-            continue
-        lines.append("")
-        lines.append(f"gloss sweep under {r['source']}: mean ΔE00 per α (hybrid weight = mean FIS share)")
-        lines.append(f"{'alpha':>8}{'median cut':>12}{'FIS':>9}{'hybrid':>9}{'weight':>9}")
-        for alpha, row in r["gloss"]["per_alpha_mean_delta_e00"].items():
-            lines.append(f"{alpha:>8}{row['median_cut']:>12.3f}{row['fis']:>9.3f}{row['hybrid']:>9.3f}{row['hybrid_weight']:>9.2f}")
-        o = r["gloss"]["overall"]
-        lines.append(f"{'all':>8}{o['median_cut']['mean']:>12.3f}{o['fis']['mean']:>9.3f}{o['hybrid']['mean']:>9.3f}")
-    if "horizon_map" in result:
-        h = result["horizon_map"]
-        lines.append("")
-        lines.append(f"horizon map {h['width']}x{h['height']}, {h['sectors']} sectors: {h['seconds']:.2f} s")
-    return "\n".join(lines)
+    ),
+    scene_row="{scene:<14}{source:<7}{width:>4}x{height:<4}{mean:>9.3f}{p95:>9.3f}{max:>9.3f}{reference_s:>9.3f}"
+    "{brute_s:>9.2f}",
+    gloss_heading=(
+        "",
+        "gloss sweep under {source}: mean ΔE00 per α (hybrid weight = mean FIS share)",
+        f"{'alpha':>8}{'median cut':>12}{'FIS':>9}{'hybrid':>9}{'weight':>9}",
+    ),
+    gloss_row="{alpha:>8}{median_cut:>12.3f}{fis:>9.3f}{hybrid:>9.3f}{hybrid_weight:>9.2f}",
+    gloss_overall=f"{'all':>8}" + "{median_cut:>12.3f}{fis:>9.3f}{hybrid:>9.3f}",
+    horizon=("", "horizon map {width}x{height}, {sectors} sectors: {seconds:.2f} s"),
+)
 
-
-def format_markdown(result: dict) -> str:
-    """Markdown tables of a benchmark result."""
-    lines = [
+_MARKDOWN = _Style(
+    scene_heading=(
         "| scene | source | pixels | ΔE00 mean | ΔE00 p95 | ΔE00 max | reference s/frame | brute s/frame |",
         "|---|---|---|---|---|---|---|---|",
-    ]
+    ),
+    scene_row="| {scene} | {source} | {width}×{height} | {mean:.3f} | {p95:.3f} | {max:.3f} | {reference_s:.3f} | "
+    "{brute_s:.2f} |",
+    gloss_heading=(
+        "",
+        "Gloss sweep under {source}: mean ΔE00 per α strip",
+        "",
+        "| α | median cut only | FIS only | hybrid | mean FIS weight |",
+        "|---|---|---|---|---|",
+    ),
+    gloss_row="| {alpha} | {median_cut:.3f} | {fis:.3f} | {hybrid:.3f} | {hybrid_weight:.2f} |",
+    gloss_overall="| all | {median_cut:.3f} | {fis:.3f} | **{hybrid:.3f}** | |",
+    horizon=("", "Horizon map {width}×{height}, {sectors} sectors: {seconds:.2f} s"),
+)
+
+
+def _format(result: dict[str, Any], style: _Style) -> str:
+    """The result's tables in one printed form."""
+    lines = list(style.scene_heading)
     for r in result["scenes"]:
-        d = r["delta_e00"]
-        lines.append(
-            f"| {r['scene']} | {r['source']} | {r['pixels'][1]}×{r['pixels'][0]} | {d['mean']:.3f} | {d['p95']:.3f} | "
-            f"{d['max']:.3f} | {r['reference_seconds_per_frame']:.3f} | {r['brute_seconds_per_frame']:.2f} |"
-        )
+        lines.append(style.scene_row.format(
+            scene=r["scene"], source=r["source"], width=r["pixels"][1], height=r["pixels"][0], **r["delta_e00"],
+            reference_s=r["reference_seconds_per_frame"], brute_s=r["brute_seconds_per_frame"],
+        ))
     for r in result["scenes"]:
         if "gloss" not in r:
             continue
-        lines += ["", f"Gloss sweep under {r['source']}: mean ΔE00 per α strip", "",
-                  "| α | median cut only | FIS only | hybrid | mean FIS weight |", "|---|---|---|---|---|"]
+        lines += [line.format(source=r["source"]) for line in style.gloss_heading]
         for alpha, row in r["gloss"]["per_alpha_mean_delta_e00"].items():
-            lines.append(f"| {alpha} | {row['median_cut']:.3f} | {row['fis']:.3f} | {row['hybrid']:.3f} | {row['hybrid_weight']:.2f} |")
-        o = r["gloss"]["overall"]
-        lines.append(f"| all | {o['median_cut']['mean']:.3f} | {o['fis']['mean']:.3f} | **{o['hybrid']['mean']:.3f}** | |")
+            lines.append(style.gloss_row.format(alpha=alpha, **row))
+        overall = r["gloss"]["overall"]
+        lines.append(style.gloss_overall.format(**{method: overall[method]["mean"] for method in overall}))
     if "horizon_map" in result:
-        h = result["horizon_map"]
-        lines += ["", f"Horizon map {h['width']}×{h['height']}, {h['sectors']} sectors: {h['seconds']:.2f} s"]
+        lines += [line.format(**result["horizon_map"]) for line in style.horizon]
     return "\n".join(lines)
+
+
+def format_table(result: dict[str, Any]) -> str:
+    """Plain-text tables of a benchmark result."""
+    return _format(result, _TABLE)
+
+
+def format_markdown(result: dict[str, Any]) -> str:
+    """Markdown tables of a benchmark result."""
+    return _format(result, _MARKDOWN)

@@ -22,12 +22,15 @@ from __future__ import annotations
 import argparse
 import json
 import platform
-import struct
 import threading
 import time
 from typing import Any
 
+import numpy as np
+
+from surfacedisplay.app.latency import summary_ms
 from surfacedisplay.bench import BENCHES
+from surfacedisplay.errors import InputError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -38,49 +41,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="machine-readable output")
 
 
-def _key(kind: str, message: bytes) -> Any:
-    from surfacedisplay.devices.base import Rejected, split_checked_line
-
-    if kind == "head_tracker":
-        return struct.unpack("<6d", message)
-    try:
-        return int(split_checked_line(message.rstrip(b"\r\n"))[1])
-    except (Rejected, ValueError, IndexError):
-        return None
-
-
 def _sample_key(kind: str, value: Any) -> Any:
     return value.raw if kind == "head_tracker" else value.seq
 
 
-def _summary_ms(values_ns: Any) -> dict[str, float | None]:
-    import numpy as np
-
-    if len(values_ns) == 0:
-        return {"median_ms": None, "p99_ms": None, "max_ms": None}
-    array = np.asarray(values_ns, dtype=float) * 1e-6
-    return {
-        "median_ms": float(np.median(array)),
-        "p99_ms": float(np.percentile(array, 99)),
-        "max_ms": float(array.max()),
-    }
+def _summary_ms(values_ns: Any) -> dict[str, float | int | None]:
+    return summary_ms(np.asarray(values_ns, dtype=float) * 1e-6)
 
 
 def measure(seconds: float, frame_hz: float, tracker_hz: float) -> dict[str, Any]:
     """Run the twins and drivers for ``seconds`` and return the measurements."""
-    import numpy as np
+    from surfacedisplay.devices.head_tracker import HeadPath  # noqa: PLC0415 - loaded when the benchmark runs
+    from surfacedisplay.lab import hardware, twin_host  # noqa: PLC0415 - loaded when the benchmark runs
 
-    from surfacedisplay.devices.head_tracker import HeadPath
-    from surfacedisplay.lab.hardware import DeviceSpec, HardwareConfig, open_devices
-
-    config = HardwareConfig(
+    config = hardware.HardwareConfig(
         devices={
-            "spectrometer": DeviceSpec("spectrometer", "serial", {"port": "(twin)"}, "<bench>"),
-            "head_tracker": DeviceSpec("head_tracker", "opentrack", {"rate_hz": tracker_hz}, "<bench>"),
-            "accelerometer": DeviceSpec("accelerometer", "serial", {"port": "(twin)"}, "<bench>"),
+            "spectrometer": hardware.DeviceSpec("spectrometer", "serial", {"port": "(twin)"}, "<bench>"),
+            "head_tracker": hardware.DeviceSpec("head_tracker", "opentrack", {"rate_hz": tracker_hz}, "<bench>"),
+            "accelerometer": hardware.DeviceSpec("accelerometer", "serial", {"port": "(twin)"}, "<bench>"),
         }
     )
-    devices = open_devices(config, simulate=True)
+    devices = hardware.open_devices(config, simulate=True)
     arrivals: dict[str, list[tuple[int, Any]]] = {kind: [] for kind in devices.drivers}
     decode_ns: dict[str, list[int]] = {kind: [] for kind in devices.drivers}
     lock = threading.Lock()
@@ -116,9 +97,9 @@ def measure(seconds: float, frame_hz: float, tracker_hz: float) -> dict[str, Any
         counters = {kind: driver.counters().as_dict() for kind, driver in devices.drivers.items()}
     results: dict[str, Any] = {}
     for kind, twin in devices.twins.items():
-        sent = {}
+        sent: dict[Any, int] = {}
         for sent_ns, message in list(twin.send_log):
-            key = _key(kind, message)
+            key = twin_host.message_key(kind, message)
             if key is not None:
                 sent.setdefault(key, sent_ns)
         with lock:
@@ -138,11 +119,12 @@ def measure(seconds: float, frame_hz: float, tracker_hz: float) -> dict[str, Any
             "age_at_frame": _summary_ms(age_ns),
             "dropped": counters[kind]["dropped"],
         }
+    machine = f"{platform.machine()} {platform.processor() or ''} {platform.system()} {platform.release()}"
     return {
         "seconds": elapsed,
         "frame_hz": frame_hz,
         "tracker_hz": tracker_hz,
-        "machine": f"{platform.machine()} {platform.processor() or ''} {platform.system()} {platform.release()}".strip(),
+        "machine": machine.strip(),
         "python": platform.python_version(),
         "devices": results,
     }
@@ -155,8 +137,6 @@ def measure(seconds: float, frame_hz: float, tracker_hz: float) -> dict[str, Any
 )
 def run(args: argparse.Namespace) -> int:
     """Handler of ``surfacedisplay bench sensors``."""
-    from surfacedisplay.errors import InputError
-
     for name in ("seconds", "frame_hz", "tracker_hz"):
         value = getattr(args, name)
         if not value > 0:

@@ -30,7 +30,18 @@ import struct
 import sys
 import threading
 from pathlib import Path
-from typing import Any
+
+import yaml
+
+from surfacedisplay.devices.accelerometer import AccelerometerTwin
+from surfacedisplay.devices.base import Rejected, split_checked_line
+from surfacedisplay.devices.head_tracker import OpenTrackTwin
+from surfacedisplay.devices.spectrometer import BoothSpectrometerTwin
+from surfacedisplay.lab.booth_light import SimulatedBoothLight
+from surfacedisplay.lab.hardware import DeviceSet
+from surfacedisplay.lab.simulation import Choreography, place_twins
+from surfacedisplay.lighting.classify import booth_sensor_spectra, save_reference_spectra
+from surfacedisplay.render.scene import load_scene
 
 
 def free_udp_port(host: str = "127.0.0.1") -> int:
@@ -40,26 +51,26 @@ def free_udp_port(host: str = "127.0.0.1") -> int:
         return int(sock.getsockname()[1])
 
 
-def message_key(kind: str, message: bytes) -> Any:
-    """The key of a sent message: its sequence number, or the datagram's six values."""
-    from surfacedisplay.devices.base import Rejected, split_checked_line
-
+def message_key(kind: str, message: bytes) -> int | tuple[float, ...] | None:
+    """The key of a sent message: its sequence number, or the datagram's six values (None: neither can be read)."""
     if kind == "head_tracker":
-        return list(struct.unpack("<6d", message))
+        return struct.unpack("<6d", message)
     try:
         return int(split_checked_line(message.rstrip(b"\r\n"))[1])
     except (Rejected, ValueError, IndexError):
         return None
 
 
-def write_hardware(out: Path, spectrometer_port: str, accelerometer_port: str, tracker_port: int, tracker_hz: float) -> Path:
+def write_hardware(
+    out: Path, spectrometer_port: str, accelerometer_port: str, tracker_port: int, tracker_hz: float
+) -> Path:
     """The hardware file naming the twins' ports."""
-    import yaml
-
     path = out / "hardware.yaml"
     document = {
         "spectrometer": {"driver": "serial", "port": spectrometer_port, "references": "references.csv"},
-        "head_tracker": {"driver": "opentrack", "host": "127.0.0.1", "port": tracker_port, "rate_hz": float(tracker_hz)},
+        "head_tracker": {
+            "driver": "opentrack", "host": "127.0.0.1", "port": tracker_port, "rate_hz": float(tracker_hz)
+        },
         "accelerometer": {"driver": "serial", "port": accelerometer_port},
     }
     path.write_text(yaml.safe_dump(document, sort_keys=False), encoding="utf-8")
@@ -68,16 +79,9 @@ def write_hardware(out: Path, spectrometer_port: str, accelerometer_port: str, t
 
 def main(argv: list[str] | None = None) -> int:
     """Run the twins until standard input closes (see the module docstring)."""
-    from surfacedisplay.devices.accelerometer import AccelerometerTwin
-    from surfacedisplay.devices.head_tracker import OpenTrackTwin
-    from surfacedisplay.devices.spectrometer import BoothSpectrometerTwin
-    from surfacedisplay.lab.booth_light import SimulatedBoothLight
-    from surfacedisplay.lab.hardware import DeviceSet
-    from surfacedisplay.lab.simulation import Choreography, place_twins
-    from surfacedisplay.lighting.classify import booth_sensor_spectra, save_reference_spectra
-    from surfacedisplay.render.scene import Scene
-
-    parser = argparse.ArgumentParser(prog="python -m surfacedisplay.lab.twin_host", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m surfacedisplay.lab.twin_host", description=__doc__.split("\n\n")[0]
+    )
     parser.add_argument("out", help="folder for hardware.yaml, references.csv, ready and sends.json")
     parser.add_argument("--scene", default="gloss_sweep", help="scene whose state the twins start at")
     parser.add_argument("--motion", choices=("static", "demo"), default="demo")
@@ -85,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    scene = Scene.from_yaml(args.scene)
+    scene = load_scene(args.scene)
 
     light = SimulatedBoothLight(booth_sensor_spectra(scene.booth))
     devices = DeviceSet()
@@ -99,7 +103,8 @@ def main(argv: list[str] | None = None) -> int:
     }
     place_twins(devices, scene)
     save_reference_spectra(out / "references.csv", light.sources)
-    write_hardware(out, devices.twins["spectrometer"].path, devices.twins["accelerometer"].path, tracker_port, args.tracker_hz)
+    spectrometer, accelerometer = devices.twins["spectrometer"], devices.twins["accelerometer"]
+    write_hardware(out, spectrometer.path, accelerometer.path, tracker_port, args.tracker_hz)
     done = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: done.set())
     for twin in devices.twins.values():
