@@ -67,11 +67,16 @@ from surfacedisplay.config.spec import (
     Vector,
     key_position,
 )
+from surfacedisplay.devices import accelerometer as acc
+from surfacedisplay.devices import head_tracker as ht
+from surfacedisplay.devices import spectrometer as spm
+from surfacedisplay.devices.base import RawTrafficLog, ThreadedDriver
 from surfacedisplay.devices.head_tracker import TrackerTransform
 from surfacedisplay.errors import InputError
 from surfacedisplay.lab.booth_light import SimulatedBoothLight
 from surfacedisplay.lighting.booth import LightBooth
 from surfacedisplay.lighting.classify import BoothLightMonitor, SourceClassifier, load_reference_spectra
+from surfacedisplay.spectral.basis import ChannelBasis
 
 #: The limits of a hardware file (bytes, nodes, depth).
 HARDWARE_LIMITS = YAML_LIMITS
@@ -356,7 +361,11 @@ class DeviceSet:
     spectrometer, head_tracker, accelerometer
         The drivers (None for a device the configuration leaves out).
     twins
-        Kind to twin, when simulated.
+        Kind to twin, when simulated (each kind has its own twin class:
+        :class:`~surfacedisplay.devices.spectrometer.BoothSpectrometerTwin` or
+        :class:`~surfacedisplay.devices.spectrometer.SeabreezeTwin`,
+        :class:`~surfacedisplay.devices.head_tracker.OpenTrackTwin`,
+        :class:`~surfacedisplay.devices.accelerometer.AccelerometerTwin`).
     booth_light
         The simulated booth light the spectrometer twin watches (switch its
         source to simulate the booth); None unless simulated.
@@ -369,19 +378,19 @@ class DeviceSet:
     """
 
     def __init__(self) -> None:
-        self.spectrometer: Any = None
-        self.head_tracker: Any = None
-        self.accelerometer: Any = None
+        self.spectrometer: ThreadedDriver[spm.BoothSpectrum] | None = None
+        self.head_tracker: ht.HeadTracker | None = None
+        self.accelerometer: acc.Accelerometer | None = None
         self.twins: dict[str, Any] = {}
-        self.booth_light: Any = None
+        self.booth_light: SimulatedBoothLight | None = None
         self.simulated = False
         self.references: dict[str, np.ndarray] | None = None
-        self._logs: list[Any] = []
+        self._logs: list[RawTrafficLog] = []
 
     @property
-    def drivers(self) -> dict[str, Any]:
+    def drivers(self) -> dict[str, ThreadedDriver[Any]]:
         """Kind to driver for the devices in use."""
-        found = {
+        found: dict[str, ThreadedDriver[Any] | None] = {
             "spectrometer": self.spectrometer,
             "head_tracker": self.head_tracker,
             "accelerometer": self.accelerometer,
@@ -395,12 +404,11 @@ class DeviceSet:
                 twin.start()
         for driver in self.drivers.values():
             driver.start()
-        if "head_tracker" in self.twins:
-            tracker = self.head_tracker
+        tracker, tracker_twin = self.head_tracker, self.twins.get("head_tracker")
+        if tracker is not None and tracker_twin is not None:
             tracker.wait_connected(10.0)
-            twin = self.twins["head_tracker"]
-            twin.target = tracker.address
-            twin.start()
+            tracker_twin.target = tracker.address
+            tracker_twin.start()
         return self
 
     def close(self) -> None:
@@ -439,7 +447,9 @@ class DeviceSet:
         return BoothLightMonitor(self.spectrometer, classifier)
 
 
-def open_devices(config: HardwareConfig | None, *, simulate: bool = False, basis: Any = None) -> DeviceSet:
+def open_devices(
+    config: HardwareConfig | None, *, simulate: bool = False, basis: ChannelBasis | None = None
+) -> DeviceSet:
     """Make the drivers of ``config`` (and twins with ``simulate``); call :meth:`DeviceSet.start`.
 
     Parameters
@@ -461,8 +471,6 @@ def open_devices(config: HardwareConfig | None, *, simulate: bool = False, basis
     InputError
         When no configuration is given without ``simulate``.
     """
-    from surfacedisplay.devices.base import RawTrafficLog
-
     if config is None:
         if not simulate:
             raise InputError("no hardware file: give --hardware HW.yaml or --simulate")
@@ -470,44 +478,48 @@ def open_devices(config: HardwareConfig | None, *, simulate: bool = False, basis
     devices = DeviceSet()
     devices.simulated = simulate
 
-    def log_for(kind: str) -> Any:
+    def log_for(kind: str) -> RawTrafficLog | None:
         if config.raw_log_dir is None:
             return None
         log = RawTrafficLog(Path(config.raw_log_dir) / f"{kind}.log")
         devices._logs.append(log)
         return log
 
-    for kind, spec in config.devices.items():
-        maker = {"spectrometer": _spectrometer, "head_tracker": _head_tracker, "accelerometer": _accelerometer}[kind]
-        driver = maker(spec, devices, simulate, basis, log_for(kind))
-        setattr(devices, kind, driver)
+    # in the order of DRIVERS, the order of the sections in a loaded configuration
+    specs = config.devices
+    if "spectrometer" in specs:
+        devices.spectrometer = _spectrometer(specs["spectrometer"], devices, simulate, basis, log_for("spectrometer"))
+    if "head_tracker" in specs:
+        devices.head_tracker = _head_tracker(specs["head_tracker"], devices, simulate, log_for("head_tracker"))
+    if "accelerometer" in specs:
+        devices.accelerometer = _accelerometer(specs["accelerometer"], devices, simulate, log_for("accelerometer"))
     return devices
 
 
-def _spectrometer(spec: DeviceSpec, devices: DeviceSet, simulate: bool, basis: Any, raw_log: Any) -> Any:
-    from surfacedisplay.devices import spectrometer as spm
-
+def _spectrometer(
+    spec: DeviceSpec, devices: DeviceSet, simulate: bool, basis: ChannelBasis | None, raw_log: RawTrafficLog | None
+) -> ThreadedDriver[spm.BoothSpectrum]:
     options = spec.options
     period_s = options.get("period_s")
     devices.references = options.get("references")
     if simulate:
-        devices.booth_light = SimulatedBoothLight()
-        devices.references = dict(devices.booth_light.sources)
+        light = devices.booth_light = SimulatedBoothLight()
+        devices.references = dict(light.sources)
         if spec.driver == "ocean_optics":
-            twin = spm.SeabreezeTwin(devices.booth_light)
-            devices.twins["spectrometer"] = twin
+            seabreeze_twin = spm.SeabreezeTwin(light)
+            devices.twins["spectrometer"] = seabreeze_twin
             return spm.OceanOpticsSpectrometer(
                 integration_time_s=options.get("integration_time_ms", 100.0) * 1e-3,
                 period_s=period_s or 1.0 / spm.RATE_HZ,
-                calibration=twin.calibration(),
+                calibration=seabreeze_twin.calibration(),
                 basis=basis,
-                open_device=twin.open,
+                open_device=seabreeze_twin.open,
                 raw_log=raw_log,
             )
-        twin = spm.BoothSpectrometerTwin(devices.booth_light)
-        devices.twins["spectrometer"] = twin
+        serial_twin = spm.BoothSpectrometerTwin(light)
+        devices.twins["spectrometer"] = serial_twin
         return spm.SerialBoothSpectrometer(
-            twin.path, period_s=period_s or 1.0 / spm.RATE_HZ, basis=basis, raw_log=raw_log
+            serial_twin.path, period_s=period_s or 1.0 / spm.RATE_HZ, basis=basis, raw_log=raw_log
         )
     if spec.driver == "ocean_optics":
         return spm.OceanOpticsSpectrometer(
@@ -529,9 +541,9 @@ def _spectrometer(spec: DeviceSpec, devices: DeviceSet, simulate: bool, basis: A
     )
 
 
-def _head_tracker(spec: DeviceSpec, devices: DeviceSet, simulate: bool, basis: Any, raw_log: Any) -> Any:
-    from surfacedisplay.devices import head_tracker as ht
-
+def _head_tracker(
+    spec: DeviceSpec, devices: DeviceSet, simulate: bool, raw_log: RawTrafficLog | None
+) -> ht.HeadTracker:
     options = spec.options
     rate_hz = options.get("rate_hz", 120.0)
     transform = options.get("tracker_to_world")
@@ -551,9 +563,9 @@ def _head_tracker(spec: DeviceSpec, devices: DeviceSet, simulate: bool, basis: A
     )
 
 
-def _accelerometer(spec: DeviceSpec, devices: DeviceSet, simulate: bool, basis: Any, raw_log: Any) -> Any:
-    from surfacedisplay.devices import accelerometer as acc
-
+def _accelerometer(
+    spec: DeviceSpec, devices: DeviceSet, simulate: bool, raw_log: RawTrafficLog | None
+) -> acc.Accelerometer:
     options = spec.options
     mount = options.get("sensor_to_display")
     if simulate:

@@ -12,16 +12,19 @@
 
 from __future__ import annotations
 
+import abc
 import math
 import sys
 import time
 from collections.abc import Callable
-from typing import Protocol
+from typing import Any, Protocol, Self
 
 import numpy as np
 
 from surfacedisplay.devices.pr655 import PR655
 from surfacedisplay.errors import DeviceError
+from surfacedisplay.lab.pr655_twin import InstrumentNoise, PR655Twin, TwinRoom
+from surfacedisplay.lab.simulated_panel import SimulatedPanel
 
 
 class PatchDisplay(Protocol):
@@ -36,7 +39,35 @@ class PatchDisplay(Protocol):
         """Release the display."""
 
 
-class SimulatedRig:
+class _PR655Rig(abc.ABC):
+    """What both rigs share: the PR-655 driver's measurement, and closing the driver before the display."""
+
+    driver: PR655
+
+    def measure(self) -> tuple[np.ndarray, int]:
+        """One M5 measurement: XYZ from the spectrum and its stamp."""
+        measurement = self.driver.measure_spectrum()
+        return measurement.xyz, measurement.t_ns
+
+    @abc.abstractmethod
+    def _close_display(self) -> None:
+        """Release what shows the patches."""
+
+    def close(self) -> None:
+        """Close the driver, then the display (the twin or the window)."""
+        try:
+            self.driver.close()
+        finally:
+            self._close_display()
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class SimulatedRig(_PR655Rig):
     """The simulated display and the PR-655 twin behind the real driver.
 
     Parameters
@@ -57,17 +88,14 @@ class SimulatedRig:
 
     def __init__(
         self,
-        panel=None,
+        panel: SimulatedPanel | None = None,
         *,
-        noise=None,
-        room=None,
+        noise: InstrumentNoise | None = None,
+        room: TwinRoom | None = None,
         exposure_ms: int = 5,
         seed: int = 0,
         model: str = "PR-655",
     ) -> None:
-        from surfacedisplay.lab.pr655_twin import PR655Twin
-        from surfacedisplay.lab.simulated_panel import SimulatedPanel
-
         self.panel = panel if panel is not None else SimulatedPanel.default()
         self.twin = PR655Twin(self.panel, model=model, noise=noise, room=room, seed=seed).start()
         try:
@@ -87,12 +115,7 @@ class SimulatedRig:
         """Show a patch on the simulated panel."""
         self.twin.show(np.asarray(drive, dtype=float))
 
-    def measure(self) -> tuple[np.ndarray, int]:
-        """One M5 measurement: XYZ from the spectrum and its stamp."""
-        measurement = self.driver.measure_spectrum()
-        return measurement.xyz, measurement.t_ns
-
-    def instrument_info(self) -> dict:
+    def instrument_info(self) -> dict[str, Any]:
         """What measured, for the calibration file."""
         return {
             "kind": "simulated",
@@ -102,21 +125,11 @@ class SimulatedRig:
             "panel_primaries": "colour.MSDS_DISPLAY_PRIMARIES['Apple Studio Display']",
         }
 
-    def close(self) -> None:
-        """Close the driver and the twin."""
-        try:
-            self.driver.close()
-        finally:
-            self.twin.close()
-
-    def __enter__(self) -> SimulatedRig:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def _close_display(self) -> None:
+        self.twin.close()
 
 
-class InstrumentRig:
+class InstrumentRig(_PR655Rig):
     """A real PR-655/PR-670 and a patch window.
 
     Parameters
@@ -166,27 +179,12 @@ class InstrumentRig:
         self.display.show(drive)
         time.sleep(self.settle_s)
 
-    def measure(self) -> tuple[np.ndarray, int]:
-        """One M5 measurement."""
-        measurement = self.driver.measure_spectrum()
-        return measurement.xyz, measurement.t_ns
-
-    def instrument_info(self) -> dict:
+    def instrument_info(self) -> dict[str, Any]:
         """What measured, for the calibration file."""
         return {"kind": "pr655", "model": self.driver.model, "port": self._port, "exposure_ms": self.driver.exposure_ms}
 
-    def close(self) -> None:
-        """Close the instrument and the window."""
-        try:
-            self.driver.close()
-        finally:
-            self.display.close()
-
-    def __enter__(self) -> InstrumentRig:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def _close_display(self) -> None:
+        self.display.close()
 
 
 def _ask_operator(text: str) -> None:

@@ -41,12 +41,16 @@ from typing import Any
 
 import numpy as np
 
+from surfacedisplay.devices.pr655 import PR655
 from surfacedisplay.display.error_stats import ErrorStats
 from surfacedisplay.display.final_pass import final_pass
 from surfacedisplay.display.flare import FlareLights, illuminance, screen_flare
 from surfacedisplay.display.model import DisplayModel
 from surfacedisplay.errors import InputError
 from surfacedisplay.lab.calibration import calibrate_simulated_display
+from surfacedisplay.lab.pr655_twin import PR655Twin, TwinRoom
+from surfacedisplay.lab.simulated_panel import SimulatedPanel
+from surfacedisplay.spectral import WAVELENGTHS, ChannelBasis, datasets, delta_e00, illuminant_xyz, spectral_xyz
 
 #: Sources of Table 1.
 SCREEN_ILLUMINANTS = ("D65", "D50", "A")
@@ -118,7 +122,7 @@ class ValidationBooth:
         colour = np.asarray(colour, dtype=float)
         return FlareLights(
             positions,
-            (0.0, -1.0, 0.0),
+            np.array([0.0, -1.0, 0.0]),
             np.full(positions.shape[0], float(luminance_cd_m2)),
             area,
             np.tile(colour, (positions.shape[0], 1)),
@@ -133,7 +137,7 @@ class ValidationBooth:
         return white_cd_m2 * math.pi / e_per_unit
 
 
-def _calibrate_simulated(panel, *, seed: int, peak_cd_m2: float) -> tuple[DisplayModel, dict]:
+def _calibrate_simulated(panel: SimulatedPanel, *, seed: int, peak_cd_m2: float) -> tuple[DisplayModel, dict[str, Any]]:
     calibration = calibrate_simulated_display(panel=panel, seed=seed, peak_cd_m2=peak_cd_m2)
     model = calibration.model
     return model, {
@@ -147,7 +151,7 @@ def _calibrate_simulated(panel, *, seed: int, peak_cd_m2: float) -> tuple[Displa
 def validate_screen(
     *,
     model: DisplayModel | None = None,
-    basis=None,
+    basis: ChannelBasis | None = None,
     chart: str = "ColorChecker N Ohta",
     illuminants: tuple[str, ...] = SCREEN_ILLUMINANTS,
     white_cd_m2: float = 200.0,
@@ -182,11 +186,6 @@ def validate_screen(
         JSON-able report: per source ``all``, ``in_gamut``, ``out_of_gamut`` statistics,
         ``n_out_of_gamut`` and the patch names, the simulation column, flare, and the calibration.
     """
-    from surfacedisplay.devices.pr655 import PR655
-    from surfacedisplay.lab.pr655_twin import PR655Twin, TwinRoom
-    from surfacedisplay.lab.simulated_panel import SimulatedPanel
-    from surfacedisplay.spectral import WAVELENGTHS, ChannelBasis, datasets, delta_e00, illuminant_xyz, spectral_xyz
-
     if not white_cd_m2 > 0:
         raise InputError(f"screen validation: white_cd_m2 must be positive, got {white_cd_m2}")
     started = time.perf_counter()
@@ -200,6 +199,7 @@ def validate_screen(
     labels, reflectances = datasets.reflectances(chart)
     centre = np.asarray(booth.screen_centre_m, dtype=float)
     theta, phi = 0.0, 0.0  # the observer is on the screen normal
+    on_axis = np.zeros((1, len(labels)))  # the chart as a (1, N) image, every patch seen on axis
     results: dict[str, Any] = {}
     twin = PR655Twin(panel, seed=seed + 1).start()
     try:
@@ -219,7 +219,7 @@ def validate_screen(
                 lights_xyz = booth.lights(panel_luminance, colour_xyz)
                 flare = screen_flare(centre, booth.screen_normal, booth.eye_m, lights_xyz).total
                 image = rendered[None, :, :]
-                result = final_pass(image, theta, phi, model, flare_xyz=flare, output_bits=10)
+                result = final_pass(image, on_axis, on_axis, model, flare_xyz=flare, output_bits=10)
                 twin.set_room(
                     TwinRoom(
                         lights=booth.lights(panel_luminance, spectral_colour),
@@ -276,7 +276,7 @@ def format_screen_table(report: dict[str, Any]) -> str:
         f"{'source':<14}{'n':>4}{'mean':>8}{'std':>8}{'p90':>8}{'max':>8}   paper mean",
     ]
 
-    def row(label: str, stats: dict, paper: dict | None) -> str:
+    def row(label: str, stats: dict[str, Any], paper: dict[str, Any] | None) -> str:
         if not stats["n"]:
             return f"{label:<14}{0:>4}{'-':>8}{'-':>8}{'-':>8}{'-':>8}"
         reference = f"   {paper['mean']:.1f}" if paper else ""

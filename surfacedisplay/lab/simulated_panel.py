@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+import colour
 import numpy as np
 
 from surfacedisplay.errors import InputError
@@ -38,8 +39,6 @@ D65_XY = (0.3127, 0.3290)
 
 def _cmfs_on(wavelengths_nm: np.ndarray) -> np.ndarray:
     """CIE 1931 2° colour-matching functions sampled at ``wavelengths_nm`` (colour-science)."""
-    import colour
-
     cmfs = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
     return np.asarray(cmfs[np.asarray(wavelengths_nm, dtype=float)], dtype=float)
 
@@ -125,8 +124,6 @@ class SimulatedPanel:
         **settings
             Other fields of the class (gammas, toe, input_bits, ...).
         """
-        import colour
-
         if not peak_cd_m2 > black_cd_m2 > 0:
             raise InputError("simulated panel: need peak > black > 0 cd/m²")
         try:
@@ -153,8 +150,6 @@ class SimulatedPanel:
         colour-science's interpolator of the tabulated spectra is taken as
         the continuous spectrum (its default for uniform data).
         """
-        import colour
-
         wavelengths_nm = np.asarray(wavelengths_nm, dtype=float)
 
         def at(values: np.ndarray) -> np.ndarray:
@@ -182,7 +177,8 @@ class SimulatedPanel:
         """Luminance factor at the view angles (1 on axis)."""
         theta = np.asarray(theta_rad, dtype=float)
         phi = np.asarray(phi_rad, dtype=float)
-        exponent = self.falloff_exponent_landscape * np.cos(phi) ** 2 + self.falloff_exponent_portrait * np.sin(phi) ** 2
+        landscape = self.falloff_exponent_landscape * np.cos(phi) ** 2
+        exponent = landscape + self.falloff_exponent_portrait * np.sin(phi) ** 2
         return np.clip(np.cos(theta), 0.0, 1.0) ** exponent
 
     def black_factor(self, theta_rad: np.ndarray | float) -> np.ndarray:

@@ -21,13 +21,16 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any
 
 import numpy as np
 
+from surfacedisplay.devices.accelerometer import AccelerometerTwin
 from surfacedisplay.devices.base import StoppableThread
-from surfacedisplay.devices.head_tracker import HeadPath
+from surfacedisplay.devices.head_tracker import HeadPath, OpenTrackTwin, TrackerTransform
+from surfacedisplay.devices.spectrometer import BoothSpectrometerTwin
 from surfacedisplay.errors import InputError
+from surfacedisplay.lab.hardware import DeviceSet
+from surfacedisplay.render.scene import Scene
 
 #: Motions of :class:`Choreography`.
 MOTIONS = ("static", "demo")
@@ -43,7 +46,7 @@ ACCEL_UNPLUG = (12.0, 7.0, 1.0)  # every 12 s from 7 s, 1 s unplugged
 GLITCH_PERIOD_S = 0.7
 
 
-def tracker_values_for(eye_world_m: np.ndarray, transform: Any) -> np.ndarray:
+def tracker_values_for(eye_world_m: np.ndarray, transform: TrackerTransform) -> np.ndarray:
     """The opentrack values (x, y, z cm; yaw, pitch, roll deg) that put the eye at ``eye_world_m``.
 
     Parameters
@@ -57,17 +60,15 @@ def tracker_values_for(eye_world_m: np.ndarray, transform: Any) -> np.ndarray:
     return np.concatenate([head * 100.0, np.zeros(3)])
 
 
-def _tracker_transform(devices: Any, transform: Any) -> Any:
+def _tracker_transform(devices: DeviceSet, transform: TrackerTransform | None) -> TrackerTransform:
     if transform is not None:
         return transform
     if devices.head_tracker is not None:
         return devices.head_tracker.transform
-    from surfacedisplay.devices.head_tracker import TrackerTransform
-
     return TrackerTransform()
 
 
-def place_twins(devices: Any, scene: Any, transform: Any = None) -> None:
+def place_twins(devices: DeviceSet, scene: Scene, transform: TrackerTransform | None = None) -> None:
     """Put the simulated booth, head and display at the scene's state.
 
     Parameters
@@ -117,13 +118,13 @@ class Choreography:
 
     def __init__(
         self,
-        devices: Any,
-        scene: Any,
+        devices: DeviceSet,
+        scene: Scene,
         motion: str = "demo",
         *,
         faults: bool = False,
         step_s: float = 0.02,
-        transform: Any = None,
+        transform: TrackerTransform | None = None,
     ) -> None:
         if motion not in MOTIONS:
             raise InputError(f"motion must be one of {', '.join(MOTIONS)}, got {motion!r}")
@@ -138,7 +139,8 @@ class Choreography:
         self._mover = StoppableThread(self._run, "sd-choreography")
         self.events: list[tuple[float, str]] = []
         light = devices.booth_light
-        self._sources = [] if light is None else [scene.source_name] + [n for n in light.names if n != scene.source_name]
+        others = [] if light is None else [n for n in light.names if n != scene.source_name]
+        self._sources = [] if light is None else [scene.source_name, *others]
 
     def start(self) -> Choreography:
         """Start moving (the motion's time 0 is now)."""
@@ -168,6 +170,8 @@ class Choreography:
         head = devices.twins.get("head_tracker")
         accel = devices.twins.get("accelerometer")
         spectrometer = devices.twins.get("spectrometer")
+        if not isinstance(spectrometer, BoothSpectrometerTwin):
+            spectrometer = None  # the Ocean Optics twin answers a library call: no line to corrupt
         light = devices.booth_light
         centre = None if head is None else tracker_values_for(scene.observer_m, self.transform)
         t0 = time.perf_counter()
@@ -179,7 +183,7 @@ class Choreography:
         replug_at: float | None = None
         if self.motion == "demo" and head is not None and centre is not None:
             # the twin interpolates the path at every datagram: each one carries a new position
-            head.set_path(HeadPath.sway(centre, HEAD_SWAY_CM, HEAD_PERIOD_S))
+            head.set_path(HeadPath.sway(centre.tolist(), HEAD_SWAY_CM, HEAD_PERIOD_S))
         while not self._mover.stopping.wait(self.step_s):
             t = time.perf_counter() - t0
             if self.motion == "demo":
@@ -217,7 +221,12 @@ class Choreography:
                 self._note(t, "accelerometer replugged")
 
     @staticmethod
-    def _glitch(count: int, head: Any, accel: Any, spectrometer: Any) -> None:
+    def _glitch(
+        count: int,
+        head: OpenTrackTwin | None,
+        accel: AccelerometerTwin | None,
+        spectrometer: BoothSpectrometerTwin | None,
+    ) -> None:
         kind = count % 4
         if head is not None:
             if kind == 0:
