@@ -29,15 +29,14 @@ Modules (one job each):
 ``reference_frame``
     :func:`reference_codes` — the frame the loop should show, from the float64
     reference renderer and the numpy final pass.
-``simulation``
-    :func:`place_twins` and :class:`Choreography` — the simulated booth, head and display.
 ``display_setup``
     The display model of the final pass (a calibration file, or the simulated display).
 ``session``
     :class:`LiveSession` — everything opened and closed together (``surfacedisplay live``).
-``twin_host``
-    The three twins in a process of their own, with a hardware file naming
-    their ports (``surfacedisplay bench latency``).
+
+The sensors' drivers and their simulated twins, the choreography that moves
+the twins and the twins' own process are in :mod:`surfacedisplay.lab`
+(``hardware``, ``simulation``, ``twin_host``).
 
 Importing this package imports neither glfw nor moderngl.
 """

@@ -22,11 +22,13 @@ from __future__ import annotations
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
+
+from surfacedisplay.devices.base import Sample
 
 #: Arrival intervals a period estimate is taken from.
 HISTORY_SAMPLES = 16
@@ -34,6 +36,13 @@ HISTORY_SAMPLES = 16
 MIN_INTERVALS = 4
 #: Least slack around a predicted arrival, seconds.
 MIN_TOLERANCE_S = 0.001
+
+
+class SampleSource(Protocol):
+    """A driver, as far as the clock needs it: it calls listeners with each sample (``index``, ``arrival_ns``)."""
+
+    def add_listener(self, callback: Callable[[Sample[Any]], None]) -> None:
+        """Call ``callback`` with every sample accepted from now on."""
 
 
 @dataclass(frozen=True)
@@ -68,19 +77,18 @@ class ArrivalClock:
     Parameters
     ----------
     drivers
-        Kind to driver (anything with ``add_listener(callback)``; the callback
-        receives samples with ``index`` and ``arrival_ns``).
+        Kind to driver (any :class:`SampleSource`).
     """
 
-    def __init__(self, drivers: dict[str, Any]) -> None:
+    def __init__(self, drivers: Mapping[str, SampleSource]) -> None:
         self._condition = threading.Condition()
         self._arrivals_ns: dict[str, deque[int]] = {kind: deque(maxlen=HISTORY_SAMPLES + 1) for kind in drivers}
         self._index: dict[str, int] = {kind: -1 for kind in drivers}
         for kind, driver in drivers.items():
             driver.add_listener(self._listener(kind))
 
-    def _listener(self, kind: str):
-        def on_sample(sample: Any) -> None:
+    def _listener(self, kind: str) -> Callable[[Sample[Any]], None]:
+        def on_sample(sample: Sample[Any]) -> None:
             self.record(kind, int(sample.index), int(sample.arrival_ns))
 
         return on_sample

@@ -66,7 +66,7 @@ def first_uses(
     return uses
 
 
-def sensor_to_swap(frames: list[Mapping[str, Any]], kind: str, from_frame: int = 0) -> dict[str, Any]:
+def sensor_to_swap(frames: Sequence[Mapping[str, Any]], kind: str, from_frame: int = 0) -> dict[str, Any]:
     """Arrival-to-swap latency of the samples of ``kind`` (see the module docstring).
 
     ``from_frame`` as for :func:`first_uses`.
@@ -82,8 +82,7 @@ def sensor_to_swap(frames: list[Mapping[str, Any]], kind: str, from_frame: int =
     for entry, frame in first_uses(frames, kind, from_frame):
         latencies.append((int(frame["swap_end_ns"]) - int(entry["arrival_ns"])) * 1e-6)
         ages.append((int(frame["latch_ns"]) - int(entry["arrival_ns"])) * 1e-6)
-    result = summary_ms(latencies)
-    result["age_at_latch"] = summary_ms(ages)
+    result: dict[str, Any] = {**summary_ms(latencies), "age_at_latch": summary_ms(ages)}
     return result
 
 
@@ -97,7 +96,7 @@ def sample_key(kind: str, entry: Mapping[str, Any]) -> Any:
 
 
 def send_to_swap(
-    frames: list[Mapping[str, Any]], kind: str, sends: Mapping[Any, Sequence[int]], from_frame: int = 0
+    frames: Sequence[Mapping[str, Any]], kind: str, sends: Mapping[Any, Sequence[int]], from_frame: int = 0
 ) -> dict[str, Any]:
     """Send-to-swap latency of the samples of ``kind``.
 
@@ -131,8 +130,7 @@ def send_to_swap(
         sent_ns = int(times[position - 1])
         latencies.append((int(frame["swap_end_ns"]) - sent_ns) * 1e-6)
         transport.append((arrival_ns - sent_ns) * 1e-6)
-    result = summary_ms(latencies)
-    result["send_to_arrival"] = summary_ms(transport)
+    result: dict[str, Any] = {**summary_ms(latencies), "send_to_arrival": summary_ms(transport)}
     return result
 
 
@@ -150,7 +148,7 @@ def send_index(sends: Iterable[tuple[int, Any]], kind: str) -> dict[Any, list[in
     return index
 
 
-def frame_times(frames: list[Mapping[str, Any]], from_frame: int = 0) -> dict[str, Any]:
+def frame_times(frames: Sequence[Mapping[str, Any]], from_frame: int = 0) -> dict[str, Any]:
     """Frame time (swap to swap) and the parts of a frame, each summarised.
 
     Only frames numbered ``from_frame`` or later count.

@@ -31,16 +31,26 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
+from surfacedisplay.app.arrivals import ArrivalClock
 from surfacedisplay.app.frame_log import FrameLog
 from surfacedisplay.app.pacing import SYNC_MIN_PERIOD_S, FramePacer
+from surfacedisplay.app.presenter import DIRECT, TexelGridPresenter
 from surfacedisplay.app.scene_state import USED_SENSOR, FrameInputs, LiveScene, LiveSceneBuilder
 from surfacedisplay.app.sensors import DeviceReading, SensorHub, SensorSnapshot
+from surfacedisplay.devices.accelerometer import Tilt
+from surfacedisplay.devices.head_tracker import HeadPose
+from surfacedisplay.display.model import DisplayModel
 from surfacedisplay.errors import InputError
+from surfacedisplay.lighting.classify import BoothLightState
 from surfacedisplay.registry import Registry
+from surfacedisplay.render.gpu import GpuRenderer
+
+if TYPE_CHECKING:
+    import moderngl
 
 #: Why a run ended.
 STOP_FRAMES = "frames"
@@ -48,6 +58,32 @@ STOP_SECONDS = "seconds"
 STOP_CLOSED = "window closed"
 STOP_REQUESTED = "requested"
 STOP_INTERRUPTED = "interrupted"
+
+
+class LoopWindow(Protocol):
+    """What the loop needs of its window (a :class:`~surfacedisplay.app.window.LiveWindow`)."""
+
+    bits: int
+
+    @property
+    def framebuffer(self) -> moderngl.Framebuffer:
+        """The framebuffer frames are drawn into."""
+
+    @property
+    def should_close(self) -> bool:
+        """Whether the window was asked to close."""
+
+    def poll(self) -> None:
+        """Handle pending events."""
+
+    def wait_events(self, timeout_s: float) -> None:
+        """Handle events, sleeping up to ``timeout_s`` while there are none."""
+
+    def read_back(self) -> np.ndarray:
+        """The back buffer's codes before the swap."""
+
+    def swap(self) -> None:
+        """Present the frame."""
 
 
 @dataclass(frozen=True)
@@ -104,7 +140,7 @@ class FrameContext:
     scene: LiveScene
     inputs: FrameInputs
     snapshot: SensorSnapshot
-    window: Any
+    window: LoopWindow
     record: dict[str, Any]
 
 
@@ -160,20 +196,20 @@ READING_FIELDS: Registry[Callable[[Any], dict[str, Any]]] = Registry("sensor rea
 
 
 @READING_FIELDS.register("head_tracker")
-def _head_tracker_fields(value: Any) -> dict[str, Any]:
+def _head_tracker_fields(value: HeadPose) -> dict[str, Any]:
     """Eye position (m) and the tracker's raw pose."""
     return {"eye_m": np.asarray(value.eye_m, dtype=float), "raw": list(value.raw)}
 
 
 @READING_FIELDS.register("accelerometer")
-def _accelerometer_fields(value: Any) -> dict[str, Any]:
+def _accelerometer_fields(value: Tilt) -> dict[str, Any]:
     """Display pitch and roll (rad)."""
     return {"pitch_rad": float(value.pitch_rad), "roll_rad": float(value.roll_rad),
             "roll_defined": bool(value.roll_defined)}
 
 
 @READING_FIELDS.register("spectrometer")
-def _spectrometer_fields(value: Any) -> dict[str, Any]:
+def _spectrometer_fields(value: BoothLightState) -> dict[str, Any]:
     """The booth source the classifier names."""
     return {"source": value.source}
 
@@ -199,9 +235,7 @@ class LiveLoop:
     Parameters
     ----------
     window
-        A :class:`~surfacedisplay.app.window.LiveWindow` (or anything with
-        ``framebuffer``, ``bits``, ``poll``, ``wait_events``, ``should_close``,
-        ``read_back`` and ``swap``).
+        A :class:`~surfacedisplay.app.window.LiveWindow` (or any :class:`LoopWindow`).
     renderer
         A :class:`~surfacedisplay.render.gpu.GpuRenderer` on the window's context.
     display_model
@@ -227,16 +261,16 @@ class LiveLoop:
 
     def __init__(
         self,
-        window: Any,
-        renderer: Any,
-        display_model: Any,
+        window: LoopWindow,
+        renderer: GpuRenderer,
+        display_model: DisplayModel,
         builder: LiveSceneBuilder,
         sensors: SensorHub,
         pacer: FramePacer,
         log: FrameLog | None = None,
         counters: Callable[[], dict[str, Any]] | None = None,
-        presenter: Any = None,
-        arrivals: Any = None,
+        presenter: TexelGridPresenter | None = None,
+        arrivals: ArrivalClock | None = None,
     ) -> None:
         self.window = window
         self.renderer = renderer
@@ -255,16 +289,12 @@ class LiveLoop:
         self._stop_requested = True
 
     def _draw(self, scene: LiveScene, flare: bool) -> str:
+        output_bits = int(self.window.bits)
         if self.presenter is not None:
-            return self.presenter.draw(scene, self.window.framebuffer, self.display_model, int(self.window.bits), flare=flare)
-        self.renderer.draw(
-            scene,
-            self.window.framebuffer,
-            display=self.display_model,
-            output_bits=int(self.window.bits),
-            flare=flare,
-        )
-        return "direct"
+            return self.presenter.draw(scene, self.window.framebuffer, self.display_model, output_bits, flare=flare)
+        framebuffer = self.window.framebuffer
+        self.renderer.draw(scene, framebuffer, display=self.display_model, output_bits=output_bits, flare=flare)
+        return DIRECT
 
     def _sync_wait(self) -> dict[str, Any] | None:
         """Wait for the slow devices' samples due within the pacer's window; what it waited for (None: nothing due)."""
@@ -292,7 +322,9 @@ class LiveLoop:
             "check_ms": (time.perf_counter() - started) * 1e3,
         }
 
-    def run(self, options: LoopOptions | None = None, on_frame: Callable[[FrameContext], None] | None = None) -> LoopResult:
+    def run(
+        self, options: LoopOptions | None = None, on_frame: Callable[[FrameContext], None] | None = None
+    ) -> LoopResult:
         """Run until a stop condition; return the result (also the log's summary record).
 
         Parameters

@@ -108,7 +108,9 @@ class FramePacer:
         return max(0.0, latch_at - now_s)
 
     def sync_window_s(self, period_s: float) -> float:
-        """The longest wait of the sample-synchronised latch for a device with period ``period_s`` (0 when off or before 3 frames).
+        """The longest wait of the sample-synchronised latch for a device of period ``period_s``.
+
+        0 when the latch is off or before 3 frames; otherwise
 
         ``min(L, max(SYNC_WINDOW_FRACTION · L, SYNC_COST_FRACTION · period_s))``
         with ``L`` the median recent latch-to-swap time (module docstring).

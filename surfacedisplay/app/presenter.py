@@ -19,12 +19,18 @@ draws directly.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 from surfacedisplay.display.final_pass import shader_inputs
+from surfacedisplay.display.model import DisplayModel
+from surfacedisplay.render.gpu import GpuRenderer
 from surfacedisplay.render.gpu.program import FullscreenPass
 from surfacedisplay.render.gpu.texel_grid import texel_grid_uniforms
 from surfacedisplay.render.gpu.uploads import nearest_sampling
+from surfacedisplay.render.scene import Scene
+
+if TYPE_CHECKING:
+    import moderngl
 
 #: How a frame was presented.
 GRID = "grid"
@@ -48,15 +54,15 @@ class TexelGridPresenter:
         False always draws directly (for comparisons).
     """
 
-    def __init__(self, renderer: Any, ctx: Any, *, enabled: bool = True) -> None:
+    def __init__(self, renderer: GpuRenderer, ctx: moderngl.Context, *, enabled: bool = True) -> None:
         self.renderer = renderer
         self.ctx = ctx
         self.enabled = bool(enabled)
-        self._targets: dict[tuple[int, int], tuple[Any, Any, Any]] = {}
+        self._targets: dict[tuple[int, int], tuple[moderngl.Texture, moderngl.Texture, moderngl.Framebuffer]] = {}
         self._program: FullscreenPass | None = None
         self._encoding: dict[tuple[int, int, int], dict[str, int]] = {}
 
-    def mode_for(self, scene: Any, framebuffer: Any) -> str:
+    def mode_for(self, scene: Scene, framebuffer: moderngl.Framebuffer) -> str:
         """``grid`` when the window has more pixels than the surface has texels (and enabled), else ``direct``."""
         height, width = scene.shape
         target_w, target_h = framebuffer.size
@@ -64,7 +70,9 @@ class TexelGridPresenter:
             return GRID
         return DIRECT
 
-    def _grid_target(self, size: tuple[int, int]) -> tuple[Any, Any, Any]:
+    def _grid_target(
+        self, size: tuple[int, int]
+    ) -> tuple[moderngl.Texture, moderngl.Texture, moderngl.Framebuffer]:
         if size not in self._targets:
             codes = self.ctx.texture(size, 4, dtype="f4")
             counts = self.ctx.texture(size, 4, dtype="f4")
@@ -78,7 +86,15 @@ class TexelGridPresenter:
             self._program.set({"u_counts": _COUNTS_UNIT})
         return self._program
 
-    def draw(self, scene: Any, framebuffer: Any, display_model: Any, output_bits: int, *, flare: bool = True) -> str:
+    def draw(
+        self,
+        scene: Scene,
+        framebuffer: moderngl.Framebuffer,
+        display_model: DisplayModel,
+        output_bits: int,
+        *,
+        flare: bool = True,
+    ) -> str:
         """Draw a frame into ``framebuffer``; return the mode used.
 
         Parameters

@@ -16,23 +16,32 @@ spread over a larger window as the renderer spreads it.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any
 
 import numpy as np
 
-from surfacedisplay.display.final_pass import encode_counts, final_pass, predicted_flare_xyz, view_angles
+from surfacedisplay.display.final_pass import (
+    FinalPassResult,
+    encode_counts,
+    final_pass,
+    predicted_flare_xyz,
+    view_angles,
+)
+from surfacedisplay.display.model import DisplayModel
 from surfacedisplay.render import reference
 from surfacedisplay.render.gpu.final import flare_lights
 from surfacedisplay.render.gpu.texel_grid import texel_of_pixel
+from surfacedisplay.render.scene import Scene
 
 
-def screen_points_m(scene: Any) -> np.ndarray:
+def screen_points_m(scene: Scene) -> np.ndarray:
     """(H, W, 3) world positions of the texel centres on the screen plane (no relief)."""
     s, t = scene.surface.texel_centres_m()
     return scene.pose.screen_points_world(s + scene.surface_offset_m[0], t + scene.surface_offset_m[1], 0.0)
 
 
-def frame_final_pass(scene: Any, xyz: np.ndarray, display_model: Any, *, output_bits: int = 10, flare: bool = True) -> Any:
+def frame_final_pass(
+    scene: Scene, xyz: np.ndarray, display_model: DisplayModel, *, output_bits: int = 10, flare: bool = True
+) -> FinalPassResult:
     """The numpy final pass of an XYZ frame of a scene, one pixel per texel, as ``final_pass.frag.glsl`` takes it.
 
     Parameters
@@ -58,17 +67,18 @@ def frame_final_pass(scene: Any, xyz: np.ndarray, display_model: Any, *, output_
     theta, phi = view_angles(points, normal, x_axis, scene.observer_m)
     lights = flare_lights(scene) if flare else None
     flare_xyz = None if lights is None else predicted_flare_xyz(points, normal, scene.observer_m, lights)
-    return final_pass(np.asarray(xyz, dtype=float), theta, phi, display_model, flare_xyz=flare_xyz, output_bits=output_bits)
+    xyz = np.asarray(xyz, dtype=float)
+    return final_pass(xyz, theta, phi, display_model, flare_xyz=flare_xyz, output_bits=output_bits)
 
 
 def reference_codes(
-    scene: Any,
-    display_model: Any,
+    scene: Scene,
+    display_model: DisplayModel,
     *,
     output_bits: int = 10,
     flare: bool = True,
     window_size: tuple[int, int] | None = None,
-) -> Any:
+) -> FinalPassResult:
     """Reference frame codes of a scene.
 
     Parameters

@@ -39,14 +39,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any
+from typing import cast
 
 import numpy as np
 
-from surfacedisplay.app.sensors import SensorSnapshot
+from surfacedisplay.app.sensors import DeviceReading, SensorSnapshot
 from surfacedisplay.errors import InputError
 from surfacedisplay.geometry import DisplayPose
+from surfacedisplay.lighting.booth import LightSource
+from surfacedisplay.lighting.fis import MipPyramid
+from surfacedisplay.lighting.median_cut import MedianCutLights
 from surfacedisplay.render.scene import Scene
+from surfacedisplay.spectral.basis import ChannelBasis
 
 #: The classifier's states that are not a booth source.
 OFF = "off"
@@ -57,6 +61,12 @@ USED_SENSOR = "sensor"  # a fresh sample
 USED_LAST_GOOD = "last_good"  # the device is stale: its last good sample
 USED_SCENE = "scene"  # no sample (or not finite): the scene's own value
 
+# What Scene's cached properties compute, called here for a scene whose own properties are overridden (the
+# cache and LiveScene below). Read from the class dictionary: mypy types ``Scene.lights`` as the getter.
+_scene_lights = cast("cached_property[MedianCutLights]", vars(Scene)["lights"]).func
+_scene_pyramid = cast("cached_property[MipPyramid]", vars(Scene)["pyramid"]).func
+_scene_illuminant_channels = cast("cached_property[np.ndarray]", vars(Scene)["illuminant_channels"]).func
+
 
 class SourceDataCache:
     """Median-cut lights and mip pyramids per booth source, shared by every frame.
@@ -66,25 +76,25 @@ class SourceDataCache:
     """
 
     def __init__(self) -> None:
-        self._lights: dict[tuple[int, int], tuple[Any, Any]] = {}
-        self._pyramids: dict[int, tuple[Any, Any]] = {}
+        self._lights: dict[tuple[int, int], tuple[LightSource, MedianCutLights]] = {}
+        self._pyramids: dict[int, tuple[LightSource, MipPyramid]] = {}
 
-    def lights(self, scene: Scene) -> Any:
+    def lights(self, scene: Scene) -> MedianCutLights:
         """The scene's median-cut lights (computed once per source)."""
         source = scene.source
         key = (id(source), scene.settings.median_cut_lights)
         entry = self._lights.get(key)
         if entry is None or entry[0] is not source:
-            entry = (source, Scene.lights.func(scene))
+            entry = (source, _scene_lights(scene))
             self._lights[key] = entry
         return entry[1]
 
-    def pyramid(self, scene: Scene) -> Any:
+    def pyramid(self, scene: Scene) -> MipPyramid:
         """The scene's mip pyramid (computed once per source)."""
         source = scene.source
         entry = self._pyramids.get(id(source))
         if entry is None or entry[0] is not source:
-            entry = (source, Scene.pyramid.func(scene))
+            entry = (source, _scene_pyramid(scene))
             self._pyramids[id(source)] = entry
         return entry[1]
 
@@ -117,22 +127,22 @@ class LiveScene(Scene):
             object.__setattr__(self, "measured_channels", channels)
 
     @cached_property
-    def lights(self):  # type: ignore[override]
+    def lights(self) -> MedianCutLights:
         """Median-cut lights of the active source (from the shared cache)."""
-        return Scene.lights.func(self) if self.shared is None else self.shared.lights(self)
+        return _scene_lights(self) if self.shared is None else self.shared.lights(self)
 
     @cached_property
-    def pyramid(self):  # type: ignore[override]
+    def pyramid(self) -> MipPyramid:
         """Mip pyramid of the active source (from the shared cache)."""
-        return Scene.pyramid.func(self) if self.shared is None else self.shared.pyramid(self)
+        return _scene_pyramid(self) if self.shared is None else self.shared.pyramid(self)
 
     @cached_property
-    def illuminant_channels(self) -> np.ndarray:  # type: ignore[override]
+    def illuminant_channels(self) -> np.ndarray:
         """(C,) the measured channels (white Y = 1), zeros when the booth is off."""
         if self.source.is_off:
             return np.zeros(self.basis.channels)
         if self.measured_channels is None:
-            return Scene.illuminant_channels.func(self)
+            return _scene_illuminant_channels(self)
         return np.asarray(self.measured_channels)
 
 
@@ -168,7 +178,7 @@ class FrameInputs:
     rejected: tuple[str, ...] = ()
 
 
-def normalised_channels(basis: Any, channels: np.ndarray) -> np.ndarray | None:
+def normalised_channels(basis: ChannelBasis, channels: np.ndarray) -> np.ndarray | None:
     """Illuminant channel values scaled so a perfect white has Y = 1 (None when dark or not finite)."""
     values = np.asarray(channels, dtype=float).reshape(-1)
     if values.shape != (basis.channels,) or not np.all(np.isfinite(values)):
@@ -198,7 +208,7 @@ class LiveSceneBuilder:
         self._fallback = base.source_name if base.source_name in self._booth_sources else sorted(self._booth_sources)[0]
         self._map_source = base.source_name
 
-    def _used(self, reading: Any) -> str:
+    def _used(self, reading: DeviceReading | None) -> str:
         if reading is None or not reading.present:
             return USED_SCENE
         return USED_LAST_GOOD if reading.stale else USED_SENSOR

@@ -13,8 +13,12 @@ older than the driver's stale limit; a device that never sent one gives None.
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
+
+from surfacedisplay.devices.base import ThreadedDriver
+from surfacedisplay.lighting.classify import BoothLightMonitor
 
 #: Device kinds in a snapshot (the sections of a hardware file).
 KINDS = ("spectrometer", "head_tracker", "accelerometer")
@@ -32,7 +36,8 @@ class DeviceReading:
         The sample's value (:class:`~surfacedisplay.devices.head_tracker.HeadPose`,
         :class:`~surfacedisplay.devices.accelerometer.Tilt`, or for the
         spectrometer the :class:`~surfacedisplay.lighting.classify.BoothLightState`);
-        None when the device never delivered a good sample.
+        None when the device never delivered a good sample (typed by the
+        reading's ``kind``, hence ``Any``).
     index
         The driver's running number of the sample (None without one).
     arrival_ns
@@ -95,7 +100,9 @@ class SensorHub:
         the spectrometer's reading. Required when a spectrometer is given.
     """
 
-    def __init__(self, drivers: dict[str, Any], booth_monitor: Any = None) -> None:
+    def __init__(
+        self, drivers: Mapping[str, ThreadedDriver[Any]], booth_monitor: BoothLightMonitor | None = None
+    ) -> None:
         unknown = set(drivers) - set(KINDS)
         if unknown:
             raise ValueError(f"sensor hub: unknown device kind {sorted(unknown)[0]!r} (known: {', '.join(KINDS)})")
@@ -109,14 +116,14 @@ class SensorHub:
         now_ns = time.perf_counter_ns()
         readings = {}
         for kind, driver in self.drivers.items():
-            if kind == "spectrometer":
-                readings[kind] = self._booth_reading(driver, now_ns)
+            if kind == "spectrometer" and self.booth_monitor is not None:  # the constructor checked it is there
+                readings[kind] = self._booth_reading(self.booth_monitor, driver, now_ns)
             else:
                 readings[kind] = self._driver_reading(kind, driver, now_ns)
         return SensorSnapshot(taken_ns=now_ns, readings=readings)
 
     @staticmethod
-    def _driver_reading(kind: str, driver: Any, now_ns: int) -> DeviceReading:
+    def _driver_reading(kind: str, driver: ThreadedDriver[Any], now_ns: int) -> DeviceReading:
         reading = driver.latest()
         if reading is None:
             return DeviceReading(kind, None, None, None, None, True, bool(driver.connected))
@@ -134,8 +141,9 @@ class SensorHub:
             None if seq is None else int(seq),
         )
 
-    def _booth_reading(self, driver: Any, now_ns: int) -> DeviceReading:
-        state = self.booth_monitor.state()
+    @staticmethod
+    def _booth_reading(monitor: BoothLightMonitor, driver: ThreadedDriver[Any], now_ns: int) -> DeviceReading:
+        state = monitor.state()
         if state is None:
             return DeviceReading("spectrometer", None, None, None, None, True, bool(driver.connected))
         age_s = max(0.0, (now_ns - state.sample_arrival_ns) * 1e-9)

@@ -24,7 +24,23 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from surfacedisplay.app.arrivals import ArrivalClock
+from surfacedisplay.app.display_setup import load_display_model, simulated_display_model
+from surfacedisplay.app.frame_log import VERSION, FrameLog
+from surfacedisplay.app.loop import FrameContext, LiveLoop, LoopOptions, LoopResult
+from surfacedisplay.app.pacing import FramePacer
+from surfacedisplay.app.presenter import TexelGridPresenter
+from surfacedisplay.app.scene_state import LiveSceneBuilder
+from surfacedisplay.app.sensors import SensorHub
+from surfacedisplay.app.window import LiveWindow
+from surfacedisplay.devices.base import poll_until
+from surfacedisplay.display.model import DisplayModel
 from surfacedisplay.errors import DeviceError, InputError
+from surfacedisplay.lab.hardware import DeviceSet, load_hardware, open_devices
+from surfacedisplay.lab.simulation import Choreography, place_twins
+from surfacedisplay.lighting.classify import BoothLightMonitor
+from surfacedisplay.render.gpu import GpuRenderer
+from surfacedisplay.render.scene import Scene, load_scene
 
 #: Python's thread switch interval during a run, s (the default is 5 ms).
 GIL_SWITCH_INTERVAL_S = 0.0005
@@ -120,25 +136,30 @@ class LiveSession:
         What to run.
     display_model
         A display model to use instead of ``config.calibration`` (tests).
+
+    Attributes
+    ----------
+    scene, devices, booth_monitor, window, renderer, presenter, loop, log, choreography
+        The parts, None before they are opened and after :meth:`close`
+        (``booth_monitor`` without a spectrometer, ``log`` without
+        ``config.log``, ``choreography`` outside a simulated run).
     """
 
-    def __init__(self, config: LiveConfig, display_model: Any = None) -> None:
-        from surfacedisplay.app.loop import LoopOptions
-
+    def __init__(self, config: LiveConfig, display_model: DisplayModel | None = None) -> None:
         config.check()
         self.config = config
         self.options = LoopOptions(
             max_frames=config.frames, duration_s=config.seconds, check_every=config.check_every, flare=config.flare
         )
-        self.scene: Any = None
-        self.devices: Any = None
-        self.booth_monitor: Any = None
-        self.window: Any = None
-        self.renderer: Any = None
-        self.presenter: Any = None
-        self.loop: Any = None
-        self.log: Any = None
-        self.choreography: Any = None
+        self.scene: Scene | None = None
+        self.devices: DeviceSet | None = None
+        self.booth_monitor: BoothLightMonitor | None = None
+        self.window: LiveWindow | None = None
+        self.renderer: GpuRenderer | None = None
+        self.presenter: TexelGridPresenter | None = None
+        self.loop: LiveLoop | None = None
+        self.log: FrameLog | None = None
+        self.choreography: Choreography | None = None
         self.display_model = display_model
         self._opened = False
         try:
@@ -149,18 +170,14 @@ class LiveSession:
 
     # -- opening ---------------------------------------------------------------------------
     def _open(self) -> None:
-        from surfacedisplay.app.display_setup import load_display_model, simulated_display_model
-        from surfacedisplay.app.window import LiveWindow
-        from surfacedisplay.lab.hardware import load_hardware, open_devices
-        from surfacedisplay.render.scene import Scene
-
         config = self.config
-        self.scene = Scene.from_yaml(config.scene)
+        scene = self.scene = load_scene(config.scene)
         hardware = load_hardware(config.hardware) if config.hardware is not None else None
-        self.window = LiveWindow(config.monitor, config.windowed_size, vsync=config.vsync)
-        if self.display_model is None:
+        window = self.window = LiveWindow(config.monitor, config.windowed_size, vsync=config.vsync)
+        display_model = self.display_model
+        if display_model is None:
             if config.calibration is not None:
-                self.display_model = load_display_model(config.calibration)
+                display_model = load_display_model(config.calibration)
             else:
                 if not config.simulate:
                     print(
@@ -169,38 +186,25 @@ class LiveSession:
                         file=sys.stderr,
                     )
                 print("live: calibrating the simulated display (no --calibration given)", file=sys.stderr)
-                self.display_model = simulated_display_model()
-        self.devices = open_devices(hardware, simulate=config.simulate, basis=self.scene.basis)
-        if self.devices.spectrometer is not None:
-            self.booth_monitor = self._booth_monitor()
-        if config.simulate:
-            from surfacedisplay.lab.simulation import place_twins
-
-            place_twins(self.devices, self.scene)
-        self.devices.start()
-        self._warm_up(config.warmup_s)
-        self._open_loop()
-
-    def _booth_monitor(self) -> Any:
-        from surfacedisplay.lighting.classify import BoothLightMonitor, SourceClassifier
-
-        references = self.devices.references
-        if references:
-            classifier = SourceClassifier(references)
-        else:
+                display_model = simulated_display_model()
+            self.display_model = display_model
+        devices = self.devices = open_devices(hardware, simulate=config.simulate, basis=scene.basis)
+        if devices.spectrometer is not None and not devices.references:
             print(
                 "live: the hardware file gives no reference spectra for the spectrometer; "
                 "classifying against the scene booth's own source spectra",
                 file=sys.stderr,
             )
-            classifier = SourceClassifier.for_booth(self.scene.booth)
-        return BoothLightMonitor(self.devices.spectrometer, classifier)
+        self.booth_monitor = devices.booth_monitor(scene.booth)
+        if config.simulate:
+            place_twins(devices, scene)
+        devices.start()
+        self._warm_up(devices, config.warmup_s)
+        self._open_loop(scene, window, devices, display_model)
 
-    def _warm_up(self, warmup_s: float) -> None:
-        from surfacedisplay.devices.base import poll_until
-
+    def _warm_up(self, devices: DeviceSet, warmup_s: float) -> None:
         deadline = time.monotonic() + warmup_s
-        for kind, driver in self.devices.drivers.items():
+        for kind, driver in devices.drivers.items():
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 break
@@ -208,46 +212,38 @@ class LiveSession:
                 driver.wait_for_sample(timeout_s=remaining)
             except DeviceError:
                 print(f"live: no sample from the {kind} within {warmup_s:g} s; starting without it", file=sys.stderr)
-        if self.booth_monitor is not None:
-            poll_until(lambda: self.booth_monitor.state() is not None, max(0.0, deadline - time.monotonic()))
+        monitor = self.booth_monitor
+        if monitor is not None:
+            poll_until(lambda: monitor.state() is not None, max(0.0, deadline - time.monotonic()))
 
-    def _open_loop(self) -> None:
-        from surfacedisplay.app.arrivals import ArrivalClock
-        from surfacedisplay.app.frame_log import VERSION, FrameLog
-        from surfacedisplay.app.loop import LiveLoop
-        from surfacedisplay.app.pacing import FramePacer
-        from surfacedisplay.app.presenter import TexelGridPresenter
-        from surfacedisplay.app.scene_state import LiveSceneBuilder
-        from surfacedisplay.app.sensors import SensorHub
-        from surfacedisplay.render.gpu import GpuRenderer
-
+    def _open_loop(self, scene: Scene, window: LiveWindow, devices: DeviceSet, display_model: DisplayModel) -> None:
         config = self.config
-        self.renderer = GpuRenderer(ctx=self.window.ctx, after_pass=self.window.finish)
-        self.presenter = TexelGridPresenter(self.renderer, self.window.ctx, enabled=not config.direct)
-        self._prewarm()
+        self.renderer = GpuRenderer(ctx=window.ctx, after_pass=window.finish)
+        presenter = self.presenter = TexelGridPresenter(self.renderer, window.ctx, enabled=not config.direct)
+        self._prewarm(scene, window, presenter, display_model)
         pacer = FramePacer(
-            config.refresh_hz or self.window.refresh_hz, late_latch=config.late_latch, sync_latch=config.sync_latch
+            config.refresh_hz or window.refresh_hz, late_latch=config.late_latch, sync_latch=config.sync_latch
         )
         if config.log is not None:
             self.log = FrameLog(config.log)
-            info = self.window.ctx.info
+            info = window.ctx.info
             self.log.write(
                 {
                     "type": "header",
                     "version": VERSION,
-                    "scene": self.scene.name,
+                    "scene": scene.name,
                     "scene_file": str(config.scene),
-                    "size": list(self.window.size),
-                    "output_bits": self.window.bits,
+                    "size": list(window.size),
+                    "output_bits": window.bits,
                     "gl_renderer": str(info.get("GL_RENDERER", "")),
                     "gl_version": str(info.get("GL_VERSION", "")),
-                    "monitor": self.window.monitor_name,
+                    "monitor": window.monitor_name,
                     "refresh_hz": pacer.refresh_hz,
                     "refresh_assumed": pacer.refresh_assumed,
-                    "vsync": self.window.vsync,
+                    "vsync": window.vsync,
                     "late_latch": pacer.late_latch,
                     "sync_latch": pacer.sync_latch,
-                    "present": self.presenter.mode_for(self.scene, self.window.framebuffer),
+                    "present": presenter.mode_for(scene, window.framebuffer),
                     "simulated": bool(config.simulate),
                     "motion": config.motion,
                     "faults": config.faults,
@@ -257,37 +253,39 @@ class LiveSession:
                             "stale_limit_s": driver.stale_limit_s,
                             "nominal_period_s": driver.nominal_period_s,
                         }
-                        for kind, driver in self.devices.drivers.items()
+                        for kind, driver in devices.drivers.items()
                     },
                 }
             )
         self.loop = LiveLoop(
-            self.window,
+            window,
             self.renderer,
-            self.display_model,
-            LiveSceneBuilder(self.scene),
-            SensorHub(self.devices.drivers, self.booth_monitor),
+            display_model,
+            LiveSceneBuilder(scene),
+            SensorHub(devices.drivers, self.booth_monitor),
             pacer,
             log=self.log,
-            counters=lambda: {kind: d.counters().as_dict() for kind, d in self.devices.drivers.items()},
-            presenter=self.presenter,
-            arrivals=ArrivalClock(self.devices.drivers) if config.sync_latch else None,
+            counters=lambda: _counters(devices),
+            presenter=presenter,
+            arrivals=ArrivalClock(devices.drivers) if config.sync_latch else None,
         )
         self._opened = True
 
-    def _prewarm(self) -> None:
-        """Draw the scene once under every booth source (not shown), so no frame waits for a shader compile or upload."""
-        for name, source in self.scene.booth.sources.items():
-            if source.is_off and name != self.scene.source_name:
+    def _prewarm(
+        self, scene: Scene, window: LiveWindow, presenter: TexelGridPresenter, display_model: DisplayModel
+    ) -> None:
+        """Draw the scene once under every booth source (not shown): no frame waits for a shader compile or upload."""
+        for name, source in scene.booth.sources.items():
+            if source.is_off and name != scene.source_name:
                 continue
-            scene = self.scene.with_(source_name=name)
-            self.presenter.draw(
-                scene, self.window.framebuffer, self.display_model, int(self.window.bits), flare=self.config.flare
+            presenter.draw(
+                scene.with_(source_name=name), window.framebuffer, display_model, int(window.bits),
+                flare=self.config.flare,
             )
-        self.window.ctx.finish()
+        window.ctx.finish()
 
     # -- running ---------------------------------------------------------------------------
-    def run(self, on_frame: Callable[[Any], None] | None = None) -> Any:
+    def run(self, on_frame: Callable[[FrameContext], None] | None = None) -> LoopResult:
         """Run the loop (with the simulated motion, if any) and return its :class:`LoopResult`.
 
         SIGTERM ends the run after the current frame, so the log gets its summary.
@@ -296,26 +294,35 @@ class LiveSession:
         5 ms a device's reader thread that wakes while the loop runs Python
         code can wait that long for the GIL before it decodes its sample.
         """
-        from surfacedisplay.lab.simulation import Choreography
-
-        if not self._opened:
+        loop, devices, scene = self.loop, self.devices, self.scene
+        if not self._opened or loop is None or devices is None or scene is None:
             raise DeviceError("live session is not open")
         if self.config.simulate:
-            self.choreography = Choreography(self.devices, self.scene, self.config.motion, faults=self.config.faults)
+            self.choreography = Choreography(devices, scene, self.config.motion, faults=self.config.faults)
             self.choreography.start()
         previous = None
         if threading.current_thread() is threading.main_thread():
-            previous = signal.signal(signal.SIGTERM, lambda *_: self.loop.request_stop())
+            previous = signal.signal(signal.SIGTERM, lambda *_: loop.request_stop())
         switch_interval_s = sys.getswitchinterval()
         sys.setswitchinterval(min(switch_interval_s, GIL_SWITCH_INTERVAL_S))
         try:
-            return self.loop.run(self.options, on_frame)
+            return loop.run(self.options, on_frame)
         finally:
             sys.setswitchinterval(switch_interval_s)
             if previous is not None:
                 signal.signal(signal.SIGTERM, previous)
             if self.choreography is not None:
                 self.choreography.stop()
+
+    def summary(self, result: LoopResult) -> dict[str, Any]:
+        """The run's summary: ``result`` with the GL renderer, the window's size and the devices' counters."""
+        if not self._opened or self.renderer is None or self.window is None or self.devices is None:
+            raise DeviceError("live session is not open")
+        summary = result.as_dict()
+        summary["gl_renderer"] = self.renderer.gl_renderer
+        summary["size"] = list(self.window.size)
+        summary["counters"] = _counters(self.devices)
+        return summary
 
     # -- closing ---------------------------------------------------------------------------
     def close(self) -> None:
@@ -345,3 +352,8 @@ class LiveSession:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _counters(devices: DeviceSet) -> dict[str, dict[str, Any]]:
+    """Each driver's counters, by kind (for the log's summary and the run's)."""
+    return {kind: driver.counters().as_dict() for kind, driver in devices.drivers.items()}

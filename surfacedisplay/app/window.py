@@ -12,22 +12,31 @@ process that opens this window must not also create headless renderers.
 
 from __future__ import annotations
 
-from typing import Any
+import ctypes
+from collections.abc import Callable
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from surfacedisplay.errors import DeviceError
 from surfacedisplay.render.gpu.context import GL_MAJOR, GL_MINOR, REQUIRED_GL
 
+if TYPE_CHECKING:
+    import moderngl
 
-def _gil_free_gl_finish(glfw: Any) -> Any:
+
+def _gil_free_gl_finish(glfw: ModuleType) -> Callable[[], None]:
     """``glFinish`` of the current context as a ctypes function (ctypes calls release the GIL)."""
-    import ctypes
-
     address = glfw.get_proc_address("glFinish")
     if not address:
         raise DeviceError("live window: the OpenGL driver gives no glFinish")
     return ctypes.CFUNCTYPE(None)(address)
+
+
+def _default_error_callback(glfw: ModuleType) -> None:
+    """Give glfw back its own error handling (None is what its ``set_error_callback`` takes for that)."""
+    glfw.set_error_callback(None)
 
 
 class LiveWindow:
@@ -69,15 +78,19 @@ class LiveWindow:
         vsync: bool = True,
         title: str = "SurfaceDisplay",
     ) -> None:
-        import glfw
-        import moderngl
+        import glfw  # noqa: PLC0415 - optional heavy dependency (glfw)
+        import moderngl  # noqa: PLC0415 - optional heavy dependency (moderngl)
 
         self.glfw_errors: list[str] = []
         glfw.set_error_callback(self._on_error)
         if not glfw.init():
-            glfw.set_error_callback(None)
-            raise DeviceError(f"live window: glfw cannot initialise ({self._last_error()}; no display? set DISPLAY or run under xvfb-run)")
+            _default_error_callback(glfw)
+            raise DeviceError(
+                f"live window: glfw cannot initialise ({self._last_error()}; "
+                "no display? set DISPLAY or run under xvfb-run)"
+            )
         self._glfw = glfw
+        self._glfw_running = True
         self._window: Any = None
         try:
             monitors = glfw.get_monitors() or []
@@ -162,7 +175,7 @@ class LiveWindow:
 
     # -- frames ------------------------------------------------------------------------
     @property
-    def framebuffer(self) -> Any:
+    def framebuffer(self) -> moderngl.Framebuffer:
         """The window's default framebuffer (``ctx.screen``)."""
         return self.ctx.screen
 
@@ -201,10 +214,10 @@ class LiveWindow:
         if self._window is not None:
             self._glfw.destroy_window(self._window)
             self._window = None
-        if self._glfw is not None:
+        if self._glfw_running:
             self._glfw.terminate()
-            self._glfw.set_error_callback(None)
-            self._glfw = None
+            _default_error_callback(self._glfw)
+            self._glfw_running = False
 
     def __enter__(self) -> LiveWindow:
         return self

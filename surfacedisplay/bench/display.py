@@ -87,11 +87,12 @@ def run(args: argparse.Namespace) -> int:
     height, width = 512, 512
     target = rng.uniform(0.0, model.headroom, size=(height, width, 3)) @ model.primary_matrix_xyz.T + 1.0
     theta_image = np.linspace(0.0, math.radians(30), width)[None, :].repeat(height, axis=0)
+    phi_image = np.full((height, width), 0.3)
     flare = np.full((height, width, 3), 0.4)
     timings = []
     for _ in range(3):
         start = time.perf_counter()
-        final_pass(target, theta_image, 0.3, model, flare_xyz=flare, output_bits=8)
+        final_pass(target, theta_image, phi_image, model, flare_xyz=flare, output_bits=8)
         timings.append(time.perf_counter() - start)
     result = {
         "model": source,

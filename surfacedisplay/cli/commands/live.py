@@ -142,11 +142,7 @@ def run(args: argparse.Namespace) -> int:
         direct=args.direct,
     )
     with live.LiveSession(config) as session:
-        result = session.run()
-        summary = result.as_dict()
-        summary["gl_renderer"] = session.renderer.gl_renderer
-        summary["size"] = list(session.window.size)
-        summary["counters"] = {kind: d.counters().as_dict() for kind, d in session.devices.drivers.items()}
+        summary = session.summary(session.run())
     if args.json:
         print(json.dumps(summary, indent=1))
     else:
