@@ -19,7 +19,7 @@ HERE = Path(__file__).parent
 
 @pytest.fixture(scope="session")
 def calibration_file(tmp_path_factory) -> Path:
-    """A calibration of the simulated display (PR-655 twin), 320 cd/m² peak, as ``surfacedisplay calibrate`` writes it."""
+    """A calibration of the simulated display (PR-655 twin), 320 cd/m² peak, as ``surfacedisplay calibrate`` writes."""
     import contextlib
     import io
 
@@ -27,7 +27,8 @@ def calibration_file(tmp_path_factory) -> Path:
 
     path = tmp_path_factory.mktemp("calibration") / "simulated.json"
     with contextlib.redirect_stdout(io.StringIO()):
-        code = main(["calibrate", "--instrument", "simulated", "--out", str(path), "--peak-cd-m2", "320", "--no-progress", "--json"])
+        code = main(["calibrate", "--instrument", "simulated", "--out", str(path), "--peak-cd-m2", "320",
+                     "--no-progress", "--json"])
     assert code == 0 and path.is_file()
     return path
 

@@ -53,7 +53,9 @@ class Script:
     def still(self, context) -> bool:
         """Whether the accelerometer's average holds only noise-free readings (the twin's noise is off)."""
         reading = context.snapshot.get("accelerometer")
-        return reading is not None and reading.arrival_ns is not None and reading.arrival_ns > self.noise_off_ns + STILL_AFTER_NS
+        if reading is None or reading.arrival_ns is None:
+            return False
+        return reading.arrival_ns > self.noise_off_ns + STILL_AFTER_NS
 
     def capture(self, context) -> None:
         self.captures.append(context.window.read_back())

@@ -26,7 +26,8 @@ class FakeDriver:
         self.listeners.append(callback)
 
     def emit(self, arrival_ns: int | None = None) -> None:
-        sample = SimpleNamespace(index=self.index, arrival_ns=time.perf_counter_ns() if arrival_ns is None else arrival_ns)
+        arrival_ns = time.perf_counter_ns() if arrival_ns is None else arrival_ns
+        sample = SimpleNamespace(index=self.index, arrival_ns=arrival_ns)
         self.index += 1
         for listener in self.listeners:
             listener(sample)

@@ -20,8 +20,8 @@ pytestmark = [pytest.mark.windowed, pytest.mark.slow]
 
 def test_bench_latency_runs_the_live_loop_on_the_twins(calibration_file, tmp_path):
     command = [
-        sys.executable, "-m", "surfacedisplay.cli.main", "bench", "latency", "--sizes", "160x120", "--seconds", "3", "--modes", "late-latch,sync-latch",
-        "--calibration", str(calibration_file), "--keep", str(tmp_path), "--json",
+        sys.executable, "-m", "surfacedisplay.cli.main", "bench", "latency", "--sizes", "160x120", "--seconds", "3",
+        "--modes", "late-latch,sync-latch", "--calibration", str(calibration_file), "--keep", str(tmp_path), "--json",
     ]  # fmt: skip
     proc = subprocess.run(command, capture_output=True, text=True, timeout=180)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -43,7 +43,8 @@ def test_bench_latency_runs_the_live_loop_on_the_twins(calibration_file, tmp_pat
 def _check_entry(entry):
     assert entry["size"] == [160, 120] and entry["present"] == "grid"
     assert entry["gl_renderer"] and entry["frames"] >= 5
-    assert entry["frame_time"]["median_ms"] > 0 and entry["target_ms"] == pytest.approx(entry["frame_time"]["median_ms"] + 2.0)
+    frame_median_ms = entry["frame_time"]["median_ms"]
+    assert frame_median_ms > 0 and entry["target_ms"] == pytest.approx(frame_median_ms + 2.0)
     for kind in ("head_tracker", "accelerometer", "spectrometer"):
         device = entry["devices"][kind]
         arrival, sent = device["arrival_to_swap"], device["send_to_swap"]

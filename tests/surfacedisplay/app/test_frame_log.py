@@ -13,7 +13,10 @@ from surfacedisplay.errors import InputError
 
 
 def test_records_are_plain_json_with_non_finite_numbers_counted():
-    line = encode_record({"type": "frame", "a": np.float32(1.5), "v": np.array([1.0, math.nan]), "n": np.int64(3), "b": np.bool_(True), "x": math.inf})
+    line = encode_record(
+        {"type": "frame", "a": np.float32(1.5), "v": np.array([1.0, math.nan]), "n": np.int64(3), "b": np.bool_(True),
+         "x": math.inf}
+    )
     record = json.loads(line)
     assert record == {"type": "frame", "a": 1.5, "v": [1.0, None], "n": 3, "b": True, "x": None, "nonfinite_values": 2}
     assert "NaN" not in line and "Infinity" not in line
@@ -43,7 +46,10 @@ def test_a_killed_run_reads_without_summary(tmp_path):
     assert header is not None and len(frames) == 1 and summary is None
 
 
-@pytest.mark.parametrize("text, where", [('{"type": "frame"}\nnot json\n', ":2: not JSON"), ('{"type": "other"}\n', ":1: not a frame-log record")])
+@pytest.mark.parametrize(
+    "text, where",
+    [('{"type": "frame"}\nnot json\n', ":2: not JSON"), ('{"type": "other"}\n', ":1: not a frame-log record")],
+)
 def test_bad_lines_name_file_and_line(tmp_path, text, where):
     path = tmp_path / "bad.jsonl"
     path.write_text(text)

@@ -26,8 +26,10 @@ def sample(index, arrival_ms, seq=None, raw=None):
 
 FRAMES = [
     frame(0, 10.0, 20.0, {"accelerometer": sample(0, 5.0, seq=100), "head_tracker": sample(7, 9.0, raw=[1.0] * 6)}),
-    frame(1, 30.0, 40.0, {"accelerometer": sample(0, 5.0, seq=100), "head_tracker": sample(9, 29.0, raw=[2.0] * 6)}, 20.0),
-    frame(2, 50.0, 62.0, {"accelerometer": sample(1, 45.0, seq=101), "head_tracker": sample(12, 49.5, raw=[3.0] * 6)}, 22.0, 1),
+    frame(1, 30.0, 40.0, {"accelerometer": sample(0, 5.0, seq=100), "head_tracker": sample(9, 29.0, raw=[2.0] * 6)},
+          20.0),
+    frame(2, 50.0, 62.0, {"accelerometer": sample(1, 45.0, seq=101), "head_tracker": sample(12, 49.5, raw=[3.0] * 6)},
+          22.0, 1),
     frame(3, 70.0, 80.0, {"accelerometer": {"index": None, "arrival_ns": None}}, 18.0),
 ]
 
@@ -52,7 +54,9 @@ def test_send_times_are_matched_by_sequence_number_or_raw_values():
     assert accel["n"] == 2 and accel["median_ms"] == pytest.approx(17.0)
     assert accel["send_to_arrival"]["median_ms"] == pytest.approx(1.0)
     # a tracker holding still sends the same values again: the last send before the arrival is the one
-    tracker_sends = send_index([(2 * MS, [1.0] * 6), (8 * MS, [1.0] * 6), (12 * MS, [1.0] * 6), (49 * MS, [3.0] * 6)], "head_tracker")
+    tracker_sends = send_index(
+        [(2 * MS, [1.0] * 6), (8 * MS, [1.0] * 6), (12 * MS, [1.0] * 6), (49 * MS, [3.0] * 6)], "head_tracker"
+    )
     tracker = send_to_swap(FRAMES, "head_tracker", tracker_sends)
     assert tracker["n"] == 2 and tracker["max_ms"] == pytest.approx(13.0)  # frame 2: sent 49, swap 62
     assert tracker["send_to_arrival"]["max_ms"] == pytest.approx(1.0)  # frame 0: sent 8, arrived 9

@@ -48,7 +48,8 @@ def test_bad_scene_names_the_file(capsys, tmp_path):
 def test_bad_hardware_file_names_file_and_field(capsys, tmp_path):
     hardware = tmp_path / "hw.yaml"
     hardware.write_text("head_tracker:\n  driver: opentrack\n  port: 99999\n")
-    one_line_error(capsys, ["colorchecker", "--hardware", str(hardware), "--calibration", "c.json"], 2, "hw.yaml:3:9: head_tracker.port")
+    argv = ["colorchecker", "--hardware", str(hardware), "--calibration", "c.json"]
+    one_line_error(capsys, argv, 2, "hw.yaml:3:9: head_tracker.port")
 
 
 def test_bad_numbers_are_refused(capsys):
@@ -77,7 +78,8 @@ def test_no_display_is_a_device_error():
 def test_a_missing_monitor_is_a_device_error(xvfb, calibration_file):
     display = xvfb(160, 120)
     proc = subprocess.run(
-        [sys.executable, "-m", "surfacedisplay.cli.main", "live", "colorchecker", "--simulate", "--calibration", str(calibration_file), "--monitor", "3"],
+        [sys.executable, "-m", "surfacedisplay.cli.main", "live", "colorchecker", "--simulate",
+         "--calibration", str(calibration_file), "--monitor", "3"],
         capture_output=True,
         text=True,
         timeout=60,

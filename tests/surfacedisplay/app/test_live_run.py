@@ -45,7 +45,9 @@ def test_thirty_seconds_live_with_all_three_twins(xvfb, calibration_file, tmp_pa
         "--calibration", str(calibration_file), "--seconds", str(RUN_S), "--log", str(log),
         "--motion", "demo", "--faults", "--check-every", "10", "--sync-latch", "--json",
     ]  # fmt: skip
-    proc = subprocess.run(command, env=dict(os.environ, DISPLAY=display), capture_output=True, text=True, timeout=RUN_S + 60)
+    proc = subprocess.run(
+        command, env=dict(os.environ, DISPLAY=display), capture_output=True, text=True, timeout=RUN_S + 60
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "Traceback" not in proc.stderr and "error" not in proc.stderr.lower(), proc.stderr
 
@@ -78,7 +80,8 @@ def test_thirty_seconds_live_with_all_three_twins(xvfb, calibration_file, tmp_pa
     assert counters["head_tracker"]["dropped"]["non_finite"] > 0
     assert counters["head_tracker"]["dropped"]["partial"] > 0 and counters["head_tracker"]["dropped"]["garbage"] > 0
     accel = counters["accelerometer"]
-    assert accel["dropped"]["bad_checksum"] > 0 and accel["dropped"]["non_finite"] > 0 and accel["dropped"]["out_of_range"] > 0
+    dropped = accel["dropped"]
+    assert dropped["bad_checksum"] > 0 and dropped["non_finite"] > 0 and dropped["out_of_range"] > 0
     assert accel["connects"] >= 2 and accel["disconnects"] >= 1  # unplugged and reconnected
     assert counters["spectrometer"]["dropped"]["non_finite"] > 0
 
@@ -92,7 +95,8 @@ def test_thirty_seconds_live_with_all_three_twins(xvfb, calibration_file, tmp_pa
     for frame in frames:
         entry = frame["sensors"]["head_tracker"]
         previous = by_number.get(frame["frame"] - 1)
-        if entry["used"] == "last_good" and previous is not None and previous["sensors"]["head_tracker"]["index"] == entry["index"]:
+        same_sample = previous is not None and previous["sensors"]["head_tracker"]["index"] == entry["index"]
+        if entry["used"] == "last_good" and same_sample:
             assert frame["scene"]["observer_m"] == previous["scene"]["observer_m"]
     # the sample-synchronised latch waited for the slow devices' samples, and never for a stale device
     assert header["sync_latch"]

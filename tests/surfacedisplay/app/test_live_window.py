@@ -51,7 +51,8 @@ def frame_scene(base: Scene, record: dict, source: str) -> Scene:
 
 def block_means(codes: np.ndarray) -> np.ndarray:
     h, w, _ = codes.shape
-    return codes[: h - h % BLOCK, : w - w % BLOCK].astype(float).reshape(h // BLOCK, BLOCK, w // BLOCK, BLOCK, 3).mean(axis=(1, 3))
+    blocks = codes[: h - h % BLOCK, : w - w % BLOCK].astype(float).reshape(h // BLOCK, BLOCK, w // BLOCK, BLOCK, 3)
+    return blocks.mean(axis=(1, 3))
 
 
 def test_booth_switch_reaches_the_reference_a_image_within_half_a_second(live_child, xvfb, calibration_file, tmp_path):
@@ -66,7 +67,9 @@ def test_booth_switch_reaches_the_reference_a_image_within_half_a_second(live_ch
         assert record["scene"]["observer_m"] == records[0]["scene"]["observer_m"]
         assert abs(record["scene"]["pitch_rad"] - records[0]["scene"]["pitch_rad"]) < 1e-4
     expected = {
-        source: block_means(reference_codes(frame_scene(base, records[0], source), model, output_bits=result["bits"]).codes)
+        source: block_means(
+            reference_codes(frame_scene(base, records[0], source), model, output_bits=result["bits"]).codes
+        )
         for source in ("D65", "A")
     }
     # the test can tell the two apart: the chart's codes differ by far more than the tolerance

@@ -28,7 +28,8 @@ def sensor_spectra():
 
 
 def head(eye, *, stale=False, index=0):
-    value = HeadPose(eye_m=np.asarray(eye, dtype=float), rotation=np.eye(3), raw=tuple(np.asarray(eye) * 100) + (0.0, 0.0, 0.0))
+    raw = tuple(np.asarray(eye) * 100) + (0.0, 0.0, 0.0)
+    value = HeadPose(eye_m=np.asarray(eye, dtype=float), rotation=np.eye(3), raw=raw)
     return DeviceReading("head_tracker", value, index, 1000 + index, 0.2 if stale else 0.001, stale, True)
 
 
@@ -97,16 +98,21 @@ def test_measured_channels_are_what_is_rendered(base, sensor_spectra):
 def test_stale_devices_keep_their_last_good_value_and_say_so(base, sensor_spectra):
     builder = LiveSceneBuilder(base)
     scene, inputs = builder.build(
-        snap(booth("D50", sensor_spectra["D50"], base.basis, stale=True), head([0.1, 0.2, 0.7], stale=True), tilt(0.5, stale=True))
+        snap(
+            booth("D50", sensor_spectra["D50"], base.basis, stale=True),
+            head([0.1, 0.2, 0.7], stale=True),
+            tilt(0.5, stale=True),
+        )
     )
-    assert inputs.used == {"spectrometer": USED_LAST_GOOD, "head_tracker": USED_LAST_GOOD, "accelerometer": USED_LAST_GOOD}
+    assert inputs.used == dict.fromkeys(("spectrometer", "head_tracker", "accelerometer"), USED_LAST_GOOD)
     assert scene.source_name == "D50"
     np.testing.assert_array_equal(scene.observer_m, [0.1, 0.2, 0.7])
     assert scene.pose.pitch_rad == 0.5
 
 
 def test_absent_devices_leave_the_scenes_values(base):
-    scene, inputs = LiveSceneBuilder(base).build(snap(absent("spectrometer"), absent("head_tracker"), absent("accelerometer")))
+    snapshot = snap(absent("spectrometer"), absent("head_tracker"), absent("accelerometer"))
+    scene, inputs = LiveSceneBuilder(base).build(snapshot)
     assert inputs.used == {"spectrometer": USED_SCENE, "head_tracker": USED_SCENE, "accelerometer": USED_SCENE}
     assert scene.source_name == base.source_name and inputs.booth_source is None
     np.testing.assert_array_equal(scene.observer_m, base.observer_m)

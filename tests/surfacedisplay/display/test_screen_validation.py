@@ -63,7 +63,8 @@ def test_source_a_reports_in_and_out_of_gamut_separately(report):
     a = report["results"]["A"]
     assert a["n_out_of_gamut"] >= 1
     assert a["in_gamut"]["n"] + a["out_of_gamut"]["n"] == 24
-    assert set(a["out_of_gamut_patches"]) <= {"orange", "orange yellow", "yellow", "yellow green", "red", "black 2 (1.5 D)"}
+    warm = {"orange", "orange yellow", "yellow", "yellow green", "red", "black 2 (1.5 D)"}
+    assert set(a["out_of_gamut_patches"]) <= warm
     assert a["in_gamut"]["mean"] <= 0.8
     assert a["out_of_gamut"]["mean"] > a["in_gamut"]["mean"]
     assert a["all"]["max"] == pytest.approx(max(a["per_patch_delta_e"].values()), abs=1e-3)

@@ -31,11 +31,14 @@ def test_bench_effects_reports_both_variants(capsys):
     for record in result["scenes"]:
         assert record["pixels"] == [24, 16]
         assert record["specialised_ms_per_frame"] > 0 and record["all_effects_ms_per_frame"] > 0
-        assert record["speedup"] == pytest.approx(record["all_effects_ms_per_frame"] / record["specialised_ms_per_frame"])
+        speedup = record["all_effects_ms_per_frame"] / record["specialised_ms_per_frame"]
+        assert record["speedup"] == pytest.approx(speedup)
 
 
 def test_bench_scale_with_reference(capsys):
-    result = run_json(capsys, ["bench", "scale", "--sizes", "16x12", "32x24", "--frames", "2", "--warmup", "0", "--json"])
+    result = run_json(
+        capsys, ["bench", "scale", "--sizes", "16x12", "32x24", "--frames", "2", "--warmup", "0", "--json"]
+    )
     sizes = result["sizes"]
     assert [r["pixels"] for r in sizes] == [[16, 12], [32, 24]]
     for record in sizes:
@@ -53,7 +56,8 @@ def test_bench_accuracy_table_front_and_plot(capsys, tmp_path):
     by_label = {r["setting"]: r for r in result["rows"]}
     # fewer channels are less accurate against brute force (full spectra); float16 maps barely change it
     assert by_label["channels 3"]["delta_e00"]["mean"] > by_label[accuracy.DEFAULT.label]["delta_e00"]["mean"]
-    assert by_label["float16 maps"]["delta_e00"]["mean"] == pytest.approx(by_label[accuracy.DEFAULT.label]["delta_e00"]["mean"], abs=0.05)
+    default_mean = by_label[accuracy.DEFAULT.label]["delta_e00"]["mean"]
+    assert by_label["float16 maps"]["delta_e00"]["mean"] == pytest.approx(default_mean, abs=0.05)
     assert set(result["pareto_front"]) <= set(labels) and result["pareto_front"]
     assert result["recommended_default"] in result["pareto_front"]
     assert plot.stat().st_size > 1000 and plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
