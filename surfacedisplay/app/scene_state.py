@@ -37,7 +37,7 @@ measured ones.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from functools import cached_property
 from typing import cast
 
@@ -202,6 +202,7 @@ class LiveSceneBuilder:
     def __init__(self, base: Scene) -> None:
         self.base = base
         self.cache = SourceDataCache()
+        self._base_fields = {f.name: getattr(base, f.name) for f in fields(Scene)}
         self._booth_sources = {name for name, source in base.booth.sources.items() if not source.is_off}
         if not self._booth_sources:
             raise InputError(f"scene {base.name!r}: the booth has no source that emits")
@@ -278,19 +279,8 @@ class LiveSceneBuilder:
                     rejected.append("accelerometer")
                     used["accelerometer"] = USED_SCENE
 
-        scene = LiveScene(
-            booth=base.booth,
-            source_name=source_name,
-            pose=pose,
-            observer_m=observer,
-            surface=base.surface,
-            basis=base.basis,
-            settings=base.settings,
-            surface_offset_m=base.surface_offset_m,
-            name=base.name,
-            measured_channels=channels,
-            shared=self.cache,
-        )
+        sensed = {"source_name": source_name, "pose": pose, "observer_m": observer}
+        scene = LiveScene(**(self._base_fields | sensed), measured_channels=channels, shared=self.cache)
         inputs = FrameInputs(
             booth_source=booth_source,
             map_source=source_name,

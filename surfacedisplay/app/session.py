@@ -15,6 +15,7 @@ loop. Closing runs in the reverse order.
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import sys
 import threading
@@ -140,9 +141,9 @@ class LiveSession:
     Attributes
     ----------
     scene, devices, booth_monitor, window, renderer, presenter, loop, log, choreography
-        The parts, None before they are opened and after :meth:`close`
-        (``booth_monitor`` without a spectrometer, ``log`` without
-        ``config.log``, ``choreography`` outside a simulated run).
+        The parts, None before they are opened (``booth_monitor`` without a
+        spectrometer, ``log`` without ``config.log``, ``choreography`` outside
+        a simulated run).
     """
 
     def __init__(self, config: LiveConfig, display_model: DisplayModel | None = None) -> None:
@@ -162,6 +163,7 @@ class LiveSession:
         self.choreography: Choreography | None = None
         self.display_model = display_model
         self._opened = False
+        self._closing = contextlib.ExitStack()  # each part's close, pushed as it opens
         try:
             self._open()
         except BaseException:
@@ -174,6 +176,7 @@ class LiveSession:
         scene = self.scene = load_scene(config.scene)
         hardware = load_hardware(config.hardware) if config.hardware is not None else None
         window = self.window = LiveWindow(config.monitor, config.windowed_size, vsync=config.vsync)
+        self._closing.callback(window.close)
         display_model = self.display_model
         if display_model is None:
             if config.calibration is not None:
@@ -189,6 +192,7 @@ class LiveSession:
                 display_model = simulated_display_model()
             self.display_model = display_model
         devices = self.devices = open_devices(hardware, simulate=config.simulate, basis=scene.basis)
+        self._closing.callback(devices.close)
         if devices.spectrometer is not None and not devices.references:
             print(
                 "live: the hardware file gives no reference spectra for the spectrometer; "
@@ -218,16 +222,19 @@ class LiveSession:
 
     def _open_loop(self, scene: Scene, window: LiveWindow, devices: DeviceSet, display_model: DisplayModel) -> None:
         config = self.config
-        self.renderer = GpuRenderer(ctx=window.ctx, after_pass=window.finish)
-        presenter = self.presenter = TexelGridPresenter(self.renderer, window.ctx, enabled=not config.direct)
+        renderer = self.renderer = GpuRenderer(ctx=window.ctx, after_pass=window.finish)
+        self._closing.callback(renderer.release)
+        presenter = self.presenter = TexelGridPresenter(renderer, window.ctx, enabled=not config.direct)
+        self._closing.callback(presenter.release)
         self._prewarm(scene, window, presenter, display_model)
         pacer = FramePacer(
             config.refresh_hz or window.refresh_hz, late_latch=config.late_latch, sync_latch=config.sync_latch
         )
         if config.log is not None:
-            self.log = FrameLog(config.log)
+            log = self.log = FrameLog(config.log)
+            self._closing.callback(log.close)
             info = window.ctx.info
-            self.log.write(
+            log.write(
                 {
                     "type": "header",
                     "version": VERSION,
@@ -259,7 +266,7 @@ class LiveSession:
             )
         self.loop = LiveLoop(
             window,
-            self.renderer,
+            renderer,
             display_model,
             LiveSceneBuilder(scene),
             SensorHub(devices.drivers, self.booth_monitor),
@@ -298,8 +305,10 @@ class LiveSession:
         if not self._opened or loop is None or devices is None or scene is None:
             raise DeviceError("live session is not open")
         if self.config.simulate:
-            self.choreography = Choreography(devices, scene, self.config.motion, faults=self.config.faults)
-            self.choreography.start()
+            choreography = Choreography(devices, scene, self.config.motion, faults=self.config.faults)
+            self.choreography = choreography
+            self._closing.callback(choreography.stop)
+            choreography.start()
         previous = None
         if threading.current_thread() is threading.main_thread():
             previous = signal.signal(signal.SIGTERM, lambda *_: loop.request_stop())
@@ -326,26 +335,13 @@ class LiveSession:
 
     # -- closing ---------------------------------------------------------------------------
     def close(self) -> None:
-        """Close the log, renderer, window and devices (safe to call twice)."""
-        if self.choreography is not None:
-            self.choreography.stop()
-            self.choreography = None
-        if self.log is not None:
-            self.log.close()
-            self.log = None
-        if self.presenter is not None:
-            self.presenter.release()
-            self.presenter = None
-        if self.renderer is not None:
-            self.renderer.release()
-            self.renderer = None
-        if self.window is not None:
-            self.window.close()
-            self.window = None
-        if self.devices is not None:
-            self.devices.close()
-            self.devices = None
+        """Stop the motion and close the log, presenter, renderer, devices and window: the reverse order of opening.
+
+        Every part is closed even when closing another one fails (the failure
+        is raised once all are closed); safe to call twice.
+        """
         self._opened = False
+        self._closing.close()
 
     def __enter__(self) -> LiveSession:
         return self
