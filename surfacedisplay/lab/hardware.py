@@ -46,7 +46,7 @@ import io
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeAlias
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -77,6 +77,9 @@ from surfacedisplay.lab.booth_light import SimulatedBoothLight
 from surfacedisplay.lighting.booth import LightBooth
 from surfacedisplay.lighting.classify import BoothLightMonitor, SourceClassifier, load_reference_spectra
 from surfacedisplay.spectral.basis import ChannelBasis
+
+#: A device's raw-traffic log (None: the hardware file names no log folder).
+_RawLog: TypeAlias = RawTrafficLog | None
 
 #: The limits of a hardware file (bytes, nodes, depth).
 HARDWARE_LIMITS = YAML_LIMITS
@@ -478,7 +481,7 @@ def open_devices(
     devices = DeviceSet()
     devices.simulated = simulate
 
-    def log_for(kind: str) -> RawTrafficLog | None:
+    def log_for(kind: str) -> _RawLog:
         if config.raw_log_dir is None:
             return None
         log = RawTrafficLog(Path(config.raw_log_dir) / f"{kind}.log")
@@ -497,7 +500,7 @@ def open_devices(
 
 
 def _spectrometer(
-    spec: DeviceSpec, devices: DeviceSet, simulate: bool, basis: ChannelBasis | None, raw_log: RawTrafficLog | None
+    spec: DeviceSpec, devices: DeviceSet, simulate: bool, basis: ChannelBasis | None, raw_log: _RawLog
 ) -> ThreadedDriver[spm.BoothSpectrum]:
     options = spec.options
     period_s = options.get("period_s")
@@ -541,9 +544,7 @@ def _spectrometer(
     )
 
 
-def _head_tracker(
-    spec: DeviceSpec, devices: DeviceSet, simulate: bool, raw_log: RawTrafficLog | None
-) -> ht.HeadTracker:
+def _head_tracker(spec: DeviceSpec, devices: DeviceSet, simulate: bool, raw_log: _RawLog) -> ht.HeadTracker:
     options = spec.options
     rate_hz = options.get("rate_hz", 120.0)
     transform = options.get("tracker_to_world")
@@ -563,9 +564,7 @@ def _head_tracker(
     )
 
 
-def _accelerometer(
-    spec: DeviceSpec, devices: DeviceSet, simulate: bool, raw_log: RawTrafficLog | None
-) -> acc.Accelerometer:
+def _accelerometer(spec: DeviceSpec, devices: DeviceSet, simulate: bool, raw_log: _RawLog) -> acc.Accelerometer:
     options = spec.options
     mount = options.get("sensor_to_display")
     if simulate:
