@@ -31,13 +31,14 @@ def test_bench_effects_reports_both_variants(capsys):
     for record in result["scenes"]:
         assert record["pixels"] == [24, 16]
         assert record["specialised_ms_per_frame"] > 0 and record["all_effects_ms_per_frame"] > 0
-        ratio = record["all_effects_ms_per_frame"] / record["specialised_ms_per_frame"]
-        assert record["speedup"] == pytest.approx(ratio)
+        speedup = record["all_effects_ms_per_frame"] / record["specialised_ms_per_frame"]
+        assert record["speedup"] == pytest.approx(speedup)
 
 
 def test_bench_scale_with_reference(capsys):
-    result = run_json(capsys, ["bench", "scale", "--sizes", "16x12", "32x24", "--frames", "2", "--warmup", "0",
-                               "--json"])
+    result = run_json(
+        capsys, ["bench", "scale", "--sizes", "16x12", "32x24", "--frames", "2", "--warmup", "0", "--json"]
+    )
     sizes = result["sizes"]
     assert [r["pixels"] for r in sizes] == [[16, 12], [32, 24]]
     for record in sizes:
