@@ -122,6 +122,3 @@ class Adjustment(Task):
             if abs(error) > axis["step"] / 2.0 and not at_edge:
                 return axis["increase"] if error > 0 else axis["decrease"]
         return self.parameters["select"]
-
-    def outcome_columns(self) -> tuple[str, ...]:
-        return ("moves", "start")

@@ -146,10 +146,6 @@ class Task:
         """The action a model observer with parameters ``observer`` takes now."""
         raise TypeError(f"task {self.name!r} has no simulated observer")
 
-    def outcome_columns(self) -> tuple[str, ...]:
-        """Names of the extra columns :class:`Outcome.fields` fills (for export)."""
-        return ()
-
     def state_dict(self) -> dict[str, Any] | None:
         """What the task carries from trial to trial (JSON-able), stored with every trial; None: nothing."""
         return None

@@ -71,9 +71,6 @@ class ForcedChoice(Task):
         wrong = [c for i, c in enumerate(choices) if i != target]
         return wrong[int(rng.integers(len(wrong)))]
 
-    def outcome_columns(self) -> tuple[str, ...]:
-        return ("target",)
-
 
 def _p_correct(observer: Mapping[str, Any], context: TrialContext, n_choices: int) -> float:
     if "p_correct" in observer:

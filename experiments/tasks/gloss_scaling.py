@@ -128,10 +128,6 @@ class GlossScaling(Task):
         model = GlossObserver.from_parameters(observer)
         return "left" if model.first_is_glossier(float(left), float(right), rng) else "right"
 
-    def outcome_columns(self) -> tuple[str, ...]:
-        return ("left_gu", "right_gu", "chosen_gu", "other_gu", "test_gu", "reference_gu", "test_side",
-                "test_chosen")
-
 
 def paired_scale(outcomes: Iterable[Mapping[str, Any]], samples: Iterable[float]) -> np.ndarray:
     """Thurstone case V scale of paired-comparison outcomes (their ``chosen_gu``/``other_gu`` fields).

@@ -316,11 +316,6 @@ class NeutralPoint(Task):
                                                           context.condition, rng)
         return next_action(int(state.stimulus["cursor"]), int(state.truth["observer_target"]), self.positions)
 
-    def outcome_columns(self) -> tuple[str, ...]:
-        return ("condition", "series", "trial_in_series", "start_uv", "centre_uv", "spacing_uv", "chosen_position",
-                "chosen_lattice", "chosen_offset", "chosen_uv", "moved_steps", "next_spacing_uv", "final_uv",
-                "converged", "gamut_shift_uv", "estimate_uv")
-
     # -- state across trials (resume) ----------------------------------------------
     def state_dict(self) -> dict[str, Any]:
         """The series of every condition (JSON-able)."""

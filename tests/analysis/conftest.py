@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from tests.analysis.synthetic import GlossTruth, paper_like_truth, write_adaptation_sessions, write_gloss_sessions
+from synthetic import GlossTruth, paper_like_truth, write_adaptation_sessions, write_gloss_sessions
 
 
 @pytest.fixture(scope="session")

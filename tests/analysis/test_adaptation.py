@@ -8,6 +8,7 @@ import sys
 
 import numpy as np
 import pytest
+from synthetic import AdaptationTruth, paper_like_truth, write_adaptation_sessions
 
 from analysis.adaptation import (
     AdaptationSettings,
@@ -19,7 +20,6 @@ from analysis.chromaticity import parse_chromaticity
 from analysis.loader import load_trials
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral.chromaticity import degree_of_adaptation, illuminant_uv
-from tests.analysis.synthetic import AdaptationTruth, paper_like_truth, write_adaptation_sessions
 
 FAST = AdaptationSettings(n_resamples=400)
 

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 from scipy.special import ndtr
+from synthetic import GlossTruth, write_gloss_sessions, write_paired_comparison_sessions
 
 from analysis.gloss import (
     GlossSettings,
@@ -20,7 +21,6 @@ from analysis.gloss import (
 from analysis.loader import load_trials
 from analysis.probit import bootstrap_probit, fit_probit
 from surfacedisplay.errors import InputError
-from tests.analysis.synthetic import GlossTruth, write_gloss_sessions, write_paired_comparison_sessions
 
 FAST = GlossSettings(n_resamples=400)
 

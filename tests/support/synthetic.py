@@ -37,7 +37,7 @@ from surfacedisplay.spectral.chromaticity import illuminant_uv
 def _store_session(store, *, study: str, subject: str, session_number: int, factors: Sequence[str], seed: int) -> int:
     return store.create_session(
         study=study, subject=subject, session_number=session_number, protocol_path=f"synthetic/{study}.yaml",
-        protocol_text=f"metadata:\n  name: {study}\n  authors: [tests.analysis.synthetic]\n", protocol_sha256="0" * 64,
+        protocol_text=f"metadata:\n  name: {study}\n  authors: [synthetic]\n", protocol_sha256="0" * 64,
         protocol_version="synthetic", software_version="synthetic", calibration_id=None, seed=seed, devices={},
         block_order=[0], factors=list(factors),
     )
