@@ -10,13 +10,12 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from experiments.cli import register
 from surfacedisplay.errors import SurfaceDisplayError
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse and run one engine subcommand."""
-    from experiments.cli import register
-
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(prog="python -m experiments", description="SurfaceDisplay experiment engine")
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")

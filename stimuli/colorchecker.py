@@ -24,8 +24,11 @@ from typing import Any
 
 import numpy as np
 
+from stimuli.maps import with_stimulus
 from stimuli.params import Params
 from stimuli.registry import GENERATORS
+from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
+from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis, datasets
 
 #: The card, millimetres (11 × 8.5 inches).
 CHART_SIZE_MM = (279.4, 215.9)
@@ -58,10 +61,6 @@ def colorchecker(params: Mapping[str, Any]):
     stimuli.maps.StimulusMaps
         Rendered under the booth's own source; ``description.patches`` names every patch.
     """
-    from stimuli.maps import with_stimulus
-    from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
-    from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis, datasets
-
     p = Params("colorchecker", params)
     chart = p.choice("chart", CHARTS[0], CHARTS)
     width_mm, height_mm = p.array("size_mm", list(CHART_SIZE_MM), shape=(2,))

@@ -9,19 +9,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from surfacedisplay.spectral import datasets, illuminant_xyz, spectral_xyz
+
 
 def illuminant_white_xyz(illuminant: str) -> np.ndarray:
     """XYZ of a perfect white under a named illuminant, normalised to Y = 1 (full integration)."""
-    from surfacedisplay.spectral import datasets, illuminant_xyz
-
     xyz = np.asarray(illuminant_xyz(datasets.illuminant(illuminant)), dtype=float)
     return xyz / xyz[1]
 
 
 def reflectance_xyz(reflectance: np.ndarray, illuminant: str) -> np.ndarray:
     """Relative XYZ of reflectances under a named illuminant by full integration: (..., 81) -> (..., 3)."""
-    from surfacedisplay.spectral import datasets, spectral_xyz
-
     spectrum = datasets.illuminant(illuminant)
     white = np.asarray(spectral_xyz(np.ones(81), spectrum), dtype=float)
     return np.asarray(spectral_xyz(np.asarray(reflectance, dtype=float), spectrum), dtype=float) / white[1]
@@ -44,7 +42,5 @@ def channel_xyz(channels: np.ndarray, illuminant: str, basis) -> np.ndarray:
     numpy.ndarray
         (..., 3), a perfect white has Y = 1.
     """
-    from surfacedisplay.spectral import datasets
-
     s_c = basis.normalised_illuminant_channels(datasets.illuminant(illuminant))
     return np.asarray(basis.channels_to_xyz(np.asarray(channels, dtype=float) * s_c), dtype=float)

@@ -39,8 +39,12 @@ from typing import Any
 
 import numpy as np
 
+from stimuli.glossmeter import Glossmeter
+from stimuli.maps import with_stimulus
 from stimuli.params import Params
 from stimuli.registry import GENERATORS
+from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
+from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
 
 #: Fresnel reflectance of a binder of n = 1.5 at 60° (the default ρ_s; see the module docstring).
 DEFAULT_RHO_S = 0.089
@@ -81,8 +85,6 @@ def sample_parameters(gloss_units: float, *, rho_d: float = 0.2, solve_for: str 
     dict
         ``gloss_units``, ``rho_d``, ``rho_s``, ``alpha``.
     """
-    from stimuli.glossmeter import Glossmeter
-
     meter = glossmeter or Glossmeter()
     if solve_for == "alpha":
         alpha = meter.alpha_for(gloss_units, rho_d, rho_s)
@@ -115,11 +117,6 @@ def gloss_samples(params: Mapping[str, Any]):
         Rendered under the booth's own source; ``description.samples`` lists
         each sample's gloss units and Ward–Dür parameters.
     """
-    from stimuli.glossmeter import Glossmeter
-    from stimuli.maps import with_stimulus
-    from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
-    from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
-
     p = Params("gloss_samples", params)
     values, test_side = _gloss_list(p)
     solve_for = p.choice("solve_for", "alpha", ("alpha", "rho_s"))

@@ -48,6 +48,7 @@ from functools import lru_cache
 import numpy as np
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.materials.ward_dur import ward_dur_lobe
 
 #: Roughness range the inversion searches (RMS slope). Below 0.003 the 60° reading no
 #: longer changes (the whole lobe falls inside the receptor window: 999.4 GU per unit ρ_s
@@ -156,8 +157,6 @@ def _diffuse_flux(geometry: GlossmeterGeometry) -> float:
 
 def specular_flux(geometry: GlossmeterGeometry, alpha: float) -> float:
     """G_s(α) times the standard's flux: the unit-ρ_s Ward–Dür lobe's flux into the receptor."""
-    from surfacedisplay.materials.ward_dur import ward_dur_lobe
-
     wi, w_src, _ = _source(geometry)
     wo, w_rec = _receptor(geometry, alpha)
     normal = np.array([0.0, 0.0, 1.0])
@@ -224,7 +223,7 @@ class Glossmeter:
 @lru_cache(maxsize=512)
 def _alpha_for(geometry: GlossmeterGeometry, gloss_units: float, rho_d: float, rho_s: float) -> float:
     """Brent's root of ``GU(log α) - gloss_units`` on :data:`ALPHA_RANGE` (GU falls as α grows)."""
-    from scipy.optimize import brentq
+    from scipy.optimize import brentq  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
     meter = Glossmeter(geometry)
     low, high = ALPHA_RANGE

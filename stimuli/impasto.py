@@ -13,8 +13,11 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from stimuli.maps import with_stimulus
 from stimuli.params import Params
 from stimuli.registry import GENERATORS
+from surfacedisplay.render.surfaces import impasto as build
+from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
 
 SCHEMA = {
     "type": "object",
@@ -40,10 +43,6 @@ def impasto(params: Mapping[str, Any]):
     -------
     stimuli.maps.StimulusMaps
     """
-    from stimuli.maps import with_stimulus
-    from surfacedisplay.render.surfaces import impasto as build
-    from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
-
     p = Params("impasto", params)
     width_mm, height_mm = p.array("size_mm", [96.0, 72.0], shape=(2,))
     if width_mm <= 0 or height_mm <= 0:

@@ -16,8 +16,13 @@ from typing import Any
 
 import numpy as np
 
+from stimuli.colorimetry import reflectance_xyz
+from stimuli.maps import with_stimulus
 from stimuli.params import Params
 from stimuli.registry import GENERATORS
+from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
+from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis, delta_e00
+from surfacedisplay.spectral.metamers import metamer_pair as build_pair
 
 SCHEMA = {
     "type": "object",
@@ -39,8 +44,6 @@ SCHEMA = {
 @lru_cache(maxsize=16)
 def _pair(base_reflectance: float, match: str, mismatch: str, target_delta_e: float):
     """The pair's spectra (memoised: SLSQP takes seconds and the result is a pure function)."""
-    from surfacedisplay.spectral.metamers import metamer_pair as build_pair
-
     pair = build_pair(base_reflectance, match=match, mismatch=mismatch, target_delta_e=target_delta_e)
     pair.first.setflags(write=False)
     pair.second.setflags(write=False)
@@ -56,11 +59,6 @@ def metamer_pair(params: Mapping[str, Any]):
     stimuli.maps.StimulusMaps
         Rendered under the booth's own source.
     """
-    from stimuli.colorimetry import reflectance_xyz
-    from stimuli.maps import with_stimulus
-    from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
-    from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis, delta_e00
-
     p = Params("metamer_pair", params)
     match = p.choice("match", "A", ("A", "D50", "D65"))
     mismatch = p.choice("mismatch", "D65", ("A", "D50", "D65"))

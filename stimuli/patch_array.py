@@ -43,9 +43,13 @@ from typing import Any
 import numpy as np
 
 from stimuli.colorimetry import channel_xyz
+from stimuli.maps import render_source_for, with_stimulus
 from stimuli.params import Params
+from stimuli.recovery import recover_palette
 from stimuli.registry import GENERATORS
-from stimuli.textures import RELIEF_KINDS
+from stimuli.textures import RELIEF_KINDS, relief_height
+from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
+from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
 from surfacedisplay.spectral.chromaticity import illuminant_uv, uv_to_xyz, xyz_to_uv
 
 _UV = {"type": "array", "items": {"type": "number", "minimum": 0.0, "maximum": 0.7}, "minItems": 2, "maxItems": 2}
@@ -208,12 +212,6 @@ def patch_array(params: Mapping[str, Any]):
     stimuli.maps.StimulusMaps
         Channel maps with the spectra attached, rendered under ``illuminant``.
     """
-    from stimuli.maps import render_source_for, with_stimulus
-    from stimuli.recovery import recover_palette
-    from stimuli.textures import relief_height
-    from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
-    from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
-
     p = Params("patch_array", params)
     illuminant = p.choice("illuminant", "A", ("A", "D50", "D65"))
     grid = p.array("grid", list(DEFAULT_GRID), shape=(2,)).astype(int)

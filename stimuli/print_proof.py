@@ -35,11 +35,18 @@ from typing import Any
 
 import numpy as np
 
+from stimuli.colorimetry import illuminant_white_xyz
+from stimuli.maps import with_stimulus
 from stimuli.params import Params
+from stimuli.recovery import recover_reflectances
 from stimuli.registry import GENERATORS
+from stimuli.textures import canvas_height
 from surfacedisplay.config.errors import ConfigError
 from surfacedisplay.config.limits import MAX_STIMULUS_IMAGE_BYTES
 from surfacedisplay.config.reader import read_bytes
+from surfacedisplay.errors import InputError
+from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
+from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
 
 PAPERS = {"matte_canvas": {"rho_s": 0.01, "alpha": 0.25, "relief": True},
           "glossy_smooth": {"rho_s": 0.06, "alpha": 0.03, "relief": False}}
@@ -63,12 +70,12 @@ SCHEMA = {
 
 
 def _read_image(p: Params) -> tuple[np.ndarray, str]:
-    import matplotlib.image
+    import matplotlib.image  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
     if p.has("image"):
         path = Path(str(p.values["image"]))
     else:
-        import matplotlib.cbook
+        import matplotlib.cbook  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
         path = Path(matplotlib.cbook.get_sample_data("grace_hopper.jpg", asfileobj=False))
     try:
@@ -97,10 +104,6 @@ def _resample(image: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
 
 def _ink_reflectances(xyz: np.ndarray) -> np.ndarray:
     """Reflectances for ink XYZ under D50, chroma pulled in where needed."""
-    from stimuli.colorimetry import illuminant_white_xyz
-    from stimuli.recovery import recover_reflectances
-    from surfacedisplay.errors import InputError
-
     white = illuminant_white_xyz("D50")
     out = np.empty((xyz.shape[0], 81))
     for index, target in enumerate(xyz):
@@ -118,10 +121,8 @@ def _ink_reflectances(xyz: np.ndarray) -> np.ndarray:
 def _separation(image: str | None, width_mm: float, texel_mm: float, colours: int, paper_white: float,
                 seed: int) -> tuple[np.ndarray, np.ndarray, str]:
     """The print's inks (K, 81) and ink index per texel (H, W) -- memoised, a pure function of its arguments."""
-    import colour
-    from scipy.cluster.vq import kmeans2
-
-    from stimuli.colorimetry import illuminant_white_xyz
+    import colour  # noqa: PLC0415 - heavy dependency (colour), loaded on first use
+    from scipy.cluster.vq import kmeans2  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
     p = Params("print", {"image": image} if image is not None else {})
     picture, name = _read_image(p)
@@ -160,11 +161,6 @@ def print_proof(params: Mapping[str, Any]):
     -------
     stimuli.maps.StimulusMaps
     """
-    from stimuli.maps import with_stimulus
-    from stimuli.textures import canvas_height
-    from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
-    from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
-
     p = Params("print", params)
     paper = p.choice("paper", "split", ("matte_canvas", "glossy_smooth", "split"))
     inks, index, name = _separation(str(p.values["image"]) if p.has("image") else None,

@@ -36,7 +36,9 @@ import numpy as np
 
 from stimuli.colorimetry import reflectance_xyz
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral import WAVELENGTHS, as_spectrum, datasets
 from surfacedisplay.spectral.chromaticity import xyz_to_uv
+from surfacedisplay.spectral.grid import spectral_shape
 
 #: Recovery methods accepted (colour-science names).
 METHODS = ("Otsu 2018", "Jakob 2019", "Meng 2015")
@@ -48,9 +50,7 @@ Y_TOLERANCE = 2e-3
 
 def _spectral_arguments(illuminant: str, shape):
     """The CIE 1931 2° CMFs and the illuminant as colour-science objects on ``shape``."""
-    import colour
-
-    from surfacedisplay.spectral import WAVELENGTHS, datasets
+    import colour  # noqa: PLC0415 - heavy dependency (colour), loaded on first use
 
     cmfs = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"].copy().align(shape)
     sd = colour.SpectralDistribution(dict(zip(WAVELENGTHS, datasets.illuminant(illuminant))), name=illuminant)
@@ -59,15 +59,10 @@ def _spectral_arguments(illuminant: str, shape):
 
 def _recover(targets: np.ndarray, method: str, illuminant: str) -> np.ndarray:
     """Recover every target with ``method``: (N, 3) -> (N, 81) clipped to [0, 1]."""
-    import colour
-
-    from surfacedisplay.spectral import as_spectrum
-    from surfacedisplay.spectral.grid import spectral_shape
+    import colour  # noqa: PLC0415 - heavy dependency (colour), loaded on first use
 
     if method == "Otsu 2018":
-        from colour.recovery import SPECTRAL_SHAPE_OTSU2018
-
-        shape = SPECTRAL_SHAPE_OTSU2018
+        shape = colour.recovery.SPECTRAL_SHAPE_OTSU2018
         # Otsu's integration (ASTM E308 weighting factors) works on 1 nm CMFs over 360-780 nm;
         # give them so (the illuminant extended at constant value below 380 nm), which it then
         # trims to the basis' 380-730 nm.
@@ -101,7 +96,7 @@ def _within_object_colours(targets: np.ndarray, illuminant: str) -> bool:
     under other illuminants every colour is given the benefit of the doubt.
     This spares the slow Jakob 2019 optimisation a colour no reflectance can reach.
     """
-    import colour
+    import colour  # noqa: PLC0415 - heavy dependency (colour), loaded on first use
 
     if illuminant not in ("A", "C", "D65"):
         return True

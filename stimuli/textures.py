@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from surfacedisplay.errors import InputError
+from surfacedisplay.render.surfaces import brush_strokes
 
 RELIEF_KINDS = ("canvas", "brush")
 
@@ -86,8 +87,6 @@ def brush_height(shape: tuple[int, int], texel_m: float, relief_m: float, stroke
     numpy.ndarray
         (rows, cols) heights, metres.
     """
-    from surfacedisplay.render.surfaces import brush_strokes
-
     rows, cols = (int(v) for v in shape)
     height, _ = brush_strokes((cols, rows), (cols * texel_m, rows * texel_m), int(strokes), float(relief_m), int(seed))
     return height

@@ -15,6 +15,8 @@ import numpy as np
 from stimuli.registry import GENERATORS
 from stimuli.uniform_patch import SCHEMA as _PATCH_SCHEMA
 from stimuli.uniform_patch import uniform_patch
+from surfacedisplay.errors import InputError
+from surfacedisplay.materials.maps import MaterialMaps
 
 SCHEMA = {
     "type": "object",
@@ -38,9 +40,6 @@ def two_patches(params: Mapping[str, Any]):
     surfacedisplay.materials.MaterialMaps
         One map twice as wide as each patch (plus the gap).
     """
-    from surfacedisplay.errors import InputError
-    from surfacedisplay.materials.maps import MaterialMaps
-
     target = int(params.get("target", 0))
     if target not in (0, 1):
         raise InputError(f"two_patches: target must be 0 or 1, got {target!r}")

@@ -8,6 +8,8 @@ from typing import Any
 import numpy as np
 
 from stimuli.registry import GENERATORS
+from surfacedisplay.errors import InputError
+from surfacedisplay.materials.maps import MaterialMaps
 
 _CHANNEL_VALUES = {
     "anyOf": [
@@ -37,8 +39,6 @@ def _channels(value: Any, channels: int) -> np.ndarray:
     if values.size == 1:
         return np.full(channels, float(values[0]))
     if values.size != channels:
-        from surfacedisplay.errors import InputError
-
         raise InputError(f"uniform_patch: rho_d has {values.size} values for {channels} channels")
     return values
 
@@ -59,8 +59,6 @@ def uniform_patch(params: Mapping[str, Any]):
     surfacedisplay.materials.MaterialMaps
         The patch's maps.
     """
-    from surfacedisplay.materials.maps import MaterialMaps
-
     width_mm, height_mm = params.get("size_mm", (50.0, 50.0))
     cols, rows = (int(v) for v in params.get("texels", (8, 8)))
     channels = int(params.get("channels", 6))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -16,9 +17,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def handle(args: argparse.Namespace) -> int:
     """Export and say where."""
-    import json
-
-    from experiments.storage.psychds import export
+    from experiments.storage.psychds import export  # noqa: PLC0415 - loaded when the command runs
 
     out = export(args.data)
     files = sorted(str(p) for p in (out / "data").glob("*_data.csv"))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -20,9 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def handle_check(args: argparse.Namespace) -> int:
     """Validate; print a one-line summary (or JSON)."""
-    import json
-
-    from experiments.protocol import Protocol
+    from experiments.protocol import Protocol  # noqa: PLC0415 - loaded when the command runs
 
     protocol = Protocol.load(args.file)
     design = protocol.design
@@ -43,9 +42,7 @@ def handle_check(args: argparse.Namespace) -> int:
 
 def handle_schema(args: argparse.Namespace) -> int:
     """Print the JSON Schema."""
-    import json
-
-    from experiments.protocol import json_schema
+    from experiments.protocol import json_schema  # noqa: PLC0415 - loaded when the command runs
 
     print(json.dumps(json_schema(), indent=2))
     return 0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -28,29 +29,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def handle(args: argparse.Namespace) -> int:
     """Run the session; exit 0 when finished, 4 when aborted."""
-    import json
-    import sys
+    from experiments import cli_support  # noqa: PLC0415 - loaded when the command runs
 
-    from experiments.cli_support import build_devices
-    from experiments.protocol import Protocol
-    from experiments.session.progress import Progress
-    from experiments.session.runner import run_session
-    from experiments.storage import SessionStore
-    from surfacedisplay.errors import InputError
-
-    if not args.simulate and not args.hardware:
-        raise InputError("choose --simulate (no hardware) or --hardware HW.yaml")
-    protocol = Protocol.load(args.protocol)
-    presenter, responder, calibration_id = build_devices(protocol, args)
-    progress = Progress(sys.stderr if args.json else sys.stdout, quiet=args.quiet)
-    try:
-        with SessionStore(args.data) as store:
-            result = run_session(protocol, subject=args.subject, store=store, presenter=presenter,
-                                 responder=responder, seed=args.seed, session=args.session, resume=args.resume,
-                                 calibration_id=calibration_id, progress=progress, export=not args.no_export)
-    finally:
-        responder.close()
-        presenter.close()
+    result = cli_support.run_from_args(args)
     summary = {"status": result.status, "session": result.session_number, "trials": result.trials,
                "seed": result.seed, "database": str(result.data_dir / "sessions.sqlite"),
                "psychds": None if result.psychds_dir is None else str(result.psychds_dir),
@@ -58,8 +39,9 @@ def handle(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary, indent=2))
     elif not args.quiet:
-        print(f"{result.status}: {result.trials} trials of session {result.session_number} "
-              f"in {summary['database']}" + (f"; Psych-DS export in {summary['psychds']}" if summary["psychds"] else ""))
+        psychds_note = f"; Psych-DS export in {summary['psychds']}" if summary["psychds"] else ""
+        print(f"{result.status}: {result.trials} trials of session {result.session_number} in {summary['database']}"
+              + psychds_note)
         for line in format_estimates(result.estimates):
             print(line)
     return 0 if result.status == "finished" else 4

@@ -56,6 +56,7 @@ from typing import Any
 
 import numpy as np
 
+from stimuli.patch_array import MOVES, move_cursor
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral.chromaticity import illuminant_uv, uv_to_xyz
 
@@ -176,7 +177,7 @@ class NeutralPointObserver:
     def ucs_chroma(self, patch_uv: np.ndarray, luminance_factor: float, white_uv: np.ndarray,
                    rng: np.random.Generator | None = None) -> np.ndarray:
         """√(a′² + b′²) in CAM16-UCS of each patch for an observer adapted to ``white_uv`` (N,)."""
-        import colour
+        import colour  # noqa: PLC0415 - heavy dependency (colour), loaded on first use
 
         xyz = 100.0 * uv_to_xyz(np.asarray(patch_uv, dtype=float), luminance_factor)
         white = 100.0 * uv_to_xyz(np.asarray(white_uv, dtype=float), 1.0)
@@ -205,8 +206,6 @@ def next_action(cursor: int, target: int, positions: list[tuple[int, int]]) -> s
     InputError
         When the target cannot be reached on the layout.
     """
-    from stimuli.patch_array import MOVES, move_cursor
-
     if cursor == target:
         return "select"
     first: dict[int, str] = {}

@@ -15,10 +15,14 @@ import hashlib
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from experiments.protocol import model
 from experiments.protocol.schema import PROTOCOL
+from experiments.tasks import TASKS
+from experiments.tasks.base import Task, TrialContext
+from stimuli.registry import GENERATORS
 from surfacedisplay.config.limits import YAML_LIMITS
 from surfacedisplay.config.nodes import Where
 from surfacedisplay.config.reader import Document, load_yaml, parse_yaml
@@ -84,9 +88,6 @@ def _recheck(top: Where, path: tuple, spec) -> Any:
 
 def build(data: dict[str, Any], text: str, file: str, top: Where) -> dict[str, Any]:
     """Cross-check the structurally valid data: the typed fields of the protocol."""
-    from experiments.tasks import TASKS
-    from stimuli.registry import GENERATORS
-
     design = model.build_design(data["design"], top)
 
     task_spot = top.at(("task", "name"))
@@ -161,22 +162,22 @@ def build(data: dict[str, Any], text: str, file: str, top: Where) -> dict[str, A
     )
 
 
-def _check_parameters_accepted(accepted, generator, design, procedures, task, data, top) -> None:
+def _check_parameters_accepted(accepted: set[str], generator: str, design: model.Design,
+                               procedures: tuple[model.ProcedureSpec, ...], task: Task, data: dict[str, Any],
+                               top: Where) -> None:
+    takes = ", ".join(sorted(accepted))
     for factor in design.factors:
         if factor.sets is not None and factor.sets not in accepted:
             raise top.at(("design", "factors", factor.name, "sets")).error(
-                f"{factor.sets!r} is not a parameter of generator {generator!r}; it takes {', '.join(sorted(accepted))}")
+                f"{factor.sets!r} is not a parameter of generator {generator!r}; it takes {takes}")
     for index, spec in enumerate(procedures):
         if spec.parameter not in accepted:
             raise top.at(("procedures", index, "parameter")).error(
-                f"{spec.parameter!r} is not a parameter of generator {generator!r}; it takes {', '.join(sorted(accepted))}")
+                f"{spec.parameter!r} is not a parameter of generator {generator!r}; it takes {takes}")
     for name in data["stimulus"]["files"]:
         if name not in accepted:
             raise top.at(("stimulus", "files", name)).error(
                 f"{name!r} is not a parameter of generator {generator!r}")
-    import numpy as np
-
-    from experiments.tasks.base import TrialContext
 
     probe = task.start(TrialContext(0, "", {}), np.random.default_rng(0))
     for name in probe.stimulus:

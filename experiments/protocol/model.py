@@ -1,4 +1,4 @@
-"""The typed parts of a protocol (metadata, design, procedures, response), and the cross-reference checks that need the whole document.
+"""The typed parts of a protocol (metadata, design, procedures, response) and the cross-checks of the whole document.
 
 The :class:`~experiments.protocol.protocol.Protocol` itself, which holds these
 parts, lives in :mod:`experiments.protocol.protocol` (above the loader that
@@ -14,8 +14,11 @@ from typing import Any
 
 from experiments.protocol.schema import MAX_TRIALS
 from experiments.protocol.vocabulary import BOOTH_SOURCES, DEVICE_KEYS, ENGINE_ACTIONS
+from experiments.staircases import psychometric
+from experiments.staircases.procedures import instantiate
 from surfacedisplay.config.nodes import Where
 from surfacedisplay.config.suggest import did_you_mean
+from surfacedisplay.errors import InputError
 
 
 @dataclass(frozen=True)
@@ -194,9 +197,6 @@ def build_design(data: Mapping[str, Any], root: Where) -> Design:
 
 def build_procedures(data: list[Mapping[str, Any]] | None, root: Where) -> tuple[ProcedureSpec, ...]:
     """Procedure templates, each checked by building one instance."""
-    from experiments.staircases.procedures import instantiate
-    from surfacedisplay.errors import InputError
-
     specs = []
     names: set[str] = set()
     for index, item in enumerate(data or []):
@@ -207,8 +207,6 @@ def build_procedures(data: list[Mapping[str, Any]] | None, root: Where) -> tuple
         names.add(name)
         spec = ProcedureSpec(item["type"], name, item["parameter"], settings)
         if "function" in item:
-            from experiments.staircases import psychometric
-
             try:
                 psychometric.FUNCTIONS.get(item["function"])
             except InputError as error:

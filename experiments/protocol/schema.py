@@ -15,6 +15,8 @@ from typing import Any
 from experiments.protocol.vocabulary import BOOTH_SOURCES
 from experiments.responses.devices import RESPONSE_DEVICES
 from experiments.staircases import psychometric
+from experiments.tasks import TASKS
+from stimuli.registry import GENERATORS
 from surfacedisplay.config.spec import (
     AnyValue,
     Bool,
@@ -221,9 +223,6 @@ PROTOCOL = Obj(
 
 def json_schema() -> dict[str, Any]:
     """The JSON Schema of protocol files, task and generator parameters included."""
-    from experiments.tasks import TASKS
-    from stimuli.registry import GENERATORS
-
     schema = PROTOCOL.json_schema()
     schema = {
         "$schema": "https://json-schema.org/draft/2020-12/schema",

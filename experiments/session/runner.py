@@ -25,6 +25,7 @@ by ``(seed, purpose, trial index)``.
 from __future__ import annotations
 
 import re
+import secrets
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,7 +39,10 @@ from experiments.session.plan import Engine, block_order
 from experiments.session.presenter import Presenter
 from experiments.session.progress import Progress
 from experiments.storage.db import SessionStore, utc_now
+from experiments.storage.psychds import export as export_psychds
 from experiments.tasks.base import Continue, Done, TrialContext
+from stimuli.registry import GENERATORS
+from surfacedisplay import __version__
 from surfacedisplay.errors import DeviceError, InputError
 
 MAX_STEPS_PER_TRIAL = 100_000
@@ -65,15 +69,7 @@ class Aborted(Exception):
 
 def draw_seed() -> int:
     """A fresh session seed (63 bits from the OS)."""
-    import secrets
-
     return secrets.randbits(63)
-
-
-def _software_version() -> str:
-    from surfacedisplay import __version__
-
-    return __version__
 
 
 def _choose_session(store: SessionStore, protocol: Protocol, subject: str, session: int | None,
@@ -168,7 +164,7 @@ def run_session(protocol: Protocol, *, subject: str, store: SessionStore, presen
         session_id = store.create_session(
             study=protocol.metadata.name, subject=subject, session_number=session_number,
             protocol_path=str(protocol.path), protocol_text=protocol.text, protocol_sha256=protocol.sha256,
-            protocol_version=protocol.metadata.version, software_version=_software_version(),
+            protocol_version=protocol.metadata.version, software_version=__version__,
             calibration_id=calibration_id, seed=seed, devices=devices, block_order=order,
             factors=[f.name for f in protocol.design.factors])
         engine = Engine(protocol, seed, order)
@@ -204,8 +200,6 @@ def run_session(protocol: Protocol, *, subject: str, store: SessionStore, presen
     progress.done()
     psychds_dir = None
     if export:
-        from experiments.storage.psychds import export as export_psychds
-
         psychds_dir = export_psychds(store.data_dir)
     return SessionResult(session_id, session_number, status, engine.trials_done, seed, store.data_dir,
                          psychds_dir, estimates)
@@ -216,8 +210,6 @@ class _Runner:
 
     def __init__(self, protocol: Protocol, engine: Engine, store: SessionStore, session_id: int,
                  presenter: Presenter, responder: ResponseSource, seed: int, progress: Progress) -> None:
-        from stimuli.registry import GENERATORS
-
         self.protocol = protocol
         self.engine = engine
         self.store = store

@@ -12,7 +12,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from experiments.staircases import psychometric
 from surfacedisplay.errors import InputError
@@ -153,6 +152,8 @@ def fit_psychometric(
                 raise InputError(f"start.{name}: must be > 0")
             value = float(np.log(value))
         theta0.append(value)
+    from scipy.optimize import minimize  # noqa: PLC0415 - heavy dependency (scipy), kept out of protocol loading
+
     result = minimize(negative_log_likelihood, np.asarray(theta0), method="Nelder-Mead",
                       options={"xatol": 1e-8, "fatol": 1e-10, "maxiter": 4000})
     return PsychometricFit(function, unpack(result.x), free, -float(result.fun))

@@ -40,6 +40,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from experiments.staircases.base import register_kind
+from experiments.staircases.estimates import mean_of_last_reversals
 from surfacedisplay.errors import InputError
 
 STEP_TYPES = ("db", "log", "lin")
@@ -312,8 +313,6 @@ class UpDown:
         InputError
             When there are no reversals to average.
         """
-        from experiments.staircases.estimates import mean_of_last_reversals
-
         return mean_of_last_reversals(
             self.reversal_intensities, last, geometric=self.step_type != "lin"
         )

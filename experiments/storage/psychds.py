@@ -21,6 +21,8 @@ import re
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from experiments.storage.db import SessionStore
 from surfacedisplay.errors import InputError
 
@@ -138,8 +140,6 @@ def export(data_dir: str | Path) -> Path:
 
 
 def _authors(protocol_text: str) -> list[str]:
-    import yaml
-
     try:
         data = yaml.safe_load(protocol_text)
         return [str(a) for a in data["metadata"]["authors"]]
@@ -165,7 +165,7 @@ def load(psychds_dir: str | Path):
     InputError
         When there is no dataset there.
     """
-    import pandas as pd
+    import pandas as pd  # noqa: PLC0415 - heavy dependency (pandas), loaded on first use
 
     folder = Path(psychds_dir)
     if (folder / "psychds").is_dir():

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from experiments.staircases import psychometric
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from surfacedisplay.config.spec import Field, ListOf, Obj, Str
@@ -77,7 +78,6 @@ def _p_correct(observer: Mapping[str, Any], context: TrialContext, n_choices: in
         return float(observer["p_correct"])
     if "function" not in observer:
         raise InputError("simulated observer: give 'p_correct' or a psychometric 'function' with 'parameters'")
-    from experiments.staircases import psychometric
 
     function = psychometric.FUNCTIONS.get(str(observer["function"]))
     params = {"guess": 1.0 / n_choices, "lapse": 0.0, **dict(observer.get("parameters", {}))}

@@ -33,8 +33,10 @@ from typing import Any
 
 import numpy as np
 
+from experiments.observers.gloss import GlossObserver
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
+from experiments.tasks.scaling import thurstone_case_v, win_matrix
 from surfacedisplay.config.spec import Field, Int, ListOf, Num, Obj, Str
 from surfacedisplay.errors import InputError
 
@@ -119,8 +121,6 @@ class GlossScaling(Task):
 
     def simulate(self, state: TrialState, context: TrialContext, observer: Mapping[str, Any],
                  rng: np.random.Generator) -> str:
-        from experiments.observers.gloss import GlossObserver
-
         left, right = state.truth["left_gu"], state.truth["right_gu"]
         if left is None or right is None:
             raise InputError("gloss_scaling: the simulated observer needs both samples' gloss "
@@ -144,8 +144,6 @@ def paired_scale(outcomes: Iterable[Mapping[str, Any]], samples: Iterable[float]
     numpy.ndarray
         Scale value per sample (mean zero, units of σ√2).
     """
-    from experiments.tasks.scaling import thurstone_case_v, win_matrix
-
     items = [float(v) for v in samples]
     choices = [(float(o["chosen_gu"]), float(o["other_gu"])) for o in outcomes]
     return thurstone_case_v(win_matrix(choices, items))

@@ -55,8 +55,11 @@ from typing import Any
 
 import numpy as np
 
+from experiments.observers.neutral_point import NeutralPointObserver, next_action
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
+from stimuli.patch_array import lattice_offsets, layout_positions, move_cursor
+from stimuli.recovery import recover_palette
 from surfacedisplay.config.spec import Bool, Field, Int, ListOf, Num, Obj, Str
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral.chromaticity import illuminant_uv, uv_to_xyz
@@ -114,8 +117,6 @@ class NeutralPoint(Task):
                 "stop_steps": 1, "final_trials": 3, "series": 2, "cursor_start": "centre"}
 
     def __init__(self, parameters: Mapping[str, Any]) -> None:
-        from stimuli.patch_array import lattice_offsets, layout_positions
-
         super().__init__({**self.DEFAULTS, **dict(parameters)})
         rows, cols = (int(v) for v in self.parameters["grid"])
         self.positions = layout_positions(rows, cols, bool(self.parameters["drop_corners"]))
@@ -183,8 +184,6 @@ class NeutralPoint(Task):
         (numpy.ndarray, float)
             The centre and how far it moved (u′v′).
         """
-        from stimuli.recovery import recover_palette
-
         white = self._white()
         offsets = self.offsets[np.asarray(order, dtype=int)]
         distance = float(np.linalg.norm(white - centre))
@@ -209,8 +208,6 @@ class NeutralPoint(Task):
         return centre[None, :] + float(stimulus["spacing_uv"]) * self.offsets[np.asarray(stimulus["order"], dtype=int)]
 
     def respond(self, state: TrialState, action: str) -> Continue | Done:
-        from stimuli.patch_array import move_cursor
-
         if action in MOVE_ACTIONS:
             moved = move_cursor(int(state.stimulus["cursor"]), action, self.positions)
             if moved == state.stimulus["cursor"]:
@@ -307,8 +304,6 @@ class NeutralPoint(Task):
 
     def simulate(self, state: TrialState, context: TrialContext, observer: Mapping[str, Any],
                  rng: np.random.Generator) -> str:
-        from experiments.observers.neutral_point import NeutralPointObserver, next_action
-
         if "observer_target" not in state.truth:
             model = NeutralPointObserver.from_parameters(observer)
             state.truth["observer_target"] = model.choose(self.patch_uv(state.stimulus),

@@ -42,7 +42,7 @@ def thurstone_case_v(wins: np.ndarray) -> np.ndarray:
     InputError
         For a matrix that is not square, negative counts, or fewer than two items.
     """
-    from scipy.stats import norm
+    from scipy.stats import norm  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
     wins = np.asarray(wins, dtype=float)
     if wins.ndim != 2 or wins.shape[0] != wins.shape[1] or wins.shape[0] < 2:
