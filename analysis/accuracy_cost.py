@@ -52,7 +52,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from analysis.figures import new_figure, output_paths, save_figure, sidecar_path
 from analysis.loader import read_json_report
+from analysis.script import run_script
 from surfacedisplay.errors import InputError
 
 REQUIRED = ("scene", "mean", "p95", "ms_per_frame")
@@ -252,9 +254,7 @@ def plot(panels: dict[str, dict[str, list[Measurement]]], out: str | Path, metri
     analysis.figures.FigureReport
         One data axes per panel (time limits in ms, error limits in ΔE00).
     """
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
-
-    from analysis.figures import new_figure, save_figure
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
     n = len(panels)
     cols = min(3, n)
@@ -310,7 +310,8 @@ def fronts_markdown(panels: dict[str, dict[str, list[Measurement]]], metric: str
     """Each front as a Markdown table."""
     lines = [f"Pareto fronts (error: ΔE00 {metric}; time: {time}; fastest first)", ""]
     for scene, panel in panels.items():
-        lines += [f"**{scene}**", "", "| # | setting | ms/frame | × default | mean | p95 |", "|---|---|---|---|---|---|"]
+        lines += [f"**{scene}**", "", "| # | setting | ms/frame | × default | mean | p95 |",
+                  "|---|---|---|---|---|---|"]
         lines += [f"| {n} | {p.label} | {p.ms_per_frame:.3g} | "
                   f"{'—' if p.relative_time is None else format(p.relative_time, '.3f')} | {p.mean:.3f} | {p.p95:.3f} |"
                   for n, p in enumerate(panel["front"], start=1)]
@@ -332,7 +333,8 @@ def to_dict(panels: dict[str, dict[str, list[Measurement]]], metric: str, time: 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The script's options (shared with ``surfacedisplay analyze accuracy``)."""
     parser.add_argument("data", metavar="BENCH.json", help="output of 'surfacedisplay bench accuracy --json'")
-    parser.add_argument("-o", "--output", required=True, metavar="FIG.png", help="figure path (PDF, JSON, MD beside it)")
+    parser.add_argument("-o", "--output", required=True, metavar="FIG.png",
+                        help="figure path (PDF, JSON, MD beside it)")
     parser.add_argument("--metric", choices=METRICS, default="mean", help="error statistic of the front (default mean)")
     parser.add_argument("--time", choices=TIMES, default="ms",
                         help="time axis: ms per frame, or relative to the default setting (bench rows only)")
@@ -343,8 +345,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Read, find the fronts, plot, write, report."""
-    from analysis.figures import output_paths, sidecar_path
-
     output_paths(args.output)  # a bad -o fails before the work, not after
     path = Path(args.data)
     data = read_json_report(path)
@@ -366,12 +366,5 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m analysis.accuracy_cost BENCH.json -o FIG.png``."""
-    from analysis.cli import run_script
-
-    return run_script("analysis.accuracy_cost", __doc__.splitlines()[0], add_arguments, run, argv)
-
-
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(run_script(sys.modules[__name__]))

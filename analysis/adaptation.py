@@ -106,8 +106,12 @@ import numpy as np
 
 from analysis.adaptation_figure import plot
 from analysis.chromaticity import BOOTH_SOURCE_ILLUMINANTS, parse_chromaticity
+from analysis.figures import output_paths, write_report
 from analysis.loader import drop_missing, load_trials, numeric_column, resolve_column
+from analysis.script import run_script
+from analysis.stats import bootstrap_mean_2d, bootstrap_mean_ci, permutation_anova
 from surfacedisplay.errors import InputError
+from surfacedisplay.spectral import datasets
 from surfacedisplay.spectral.chromaticity import COINCIDENT_UV_SQUARED, degree_of_adaptation, illuminant_uv
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -185,7 +189,7 @@ class AdaptationSettings:
 
 def _pairs(trials: pd.DataFrame, column: str) -> tuple[pd.Series, pd.Series]:
     """u′ and v′ of a column holding ``[u′, v′]`` pairs (NaN where empty)."""
-    import pandas as pd
+    import pandas as pd  # noqa: PLC0415 - heavy dependency (pandas), loaded on first use
 
     us, vs = [], []
     for index, cell in enumerate(trials[column]):
@@ -273,7 +277,7 @@ def white_points(trials: pd.DataFrame, settings: AdaptationSettings = Adaptation
     InputError
         When a needed column is missing or no trial has a chromaticity.
     """
-    import pandas as pd
+    import pandas as pd  # noqa: PLC0415 - heavy dependency (pandas), loaded on first use
 
     source = trials.attrs.get("source", "the data")
     subject = resolve_column(trials, "the subject", (settings.subject,))
@@ -421,8 +425,6 @@ def condition_label(values: Sequence[str], factors: Sequence[str]) -> str:
 
 def summarise_conditions(table: pd.DataFrame, settings: AdaptationSettings) -> list[dict[str, Any]]:
     """Per condition: n, mean u′v′ with intervals and bootstrap covariance, mean D with interval."""
-    from analysis.stats import bootstrap_mean_2d, bootstrap_mean_ci
-
     factors = list(settings.factors)
     out = []
     for index, (key, group) in enumerate(table.groupby(factors, sort=True)):
@@ -448,8 +450,6 @@ def summarise_conditions(table: pd.DataFrame, settings: AdaptationSettings) -> l
 
 def booth_illuminant(level: str) -> str | None:
     """The illuminant of a booth source named like a surround level (None: no light or unknown)."""
-    from surfacedisplay.spectral import datasets
-
     key = str(level).strip().lower()
     if key in BOOTH_SOURCE_ILLUMINANTS:
         return BOOTH_SOURCE_ILLUMINANTS[key]
@@ -468,8 +468,6 @@ def analyse(trials: pd.DataFrame, settings: AdaptationSettings = AdaptationSetti
     InputError
         For missing columns, unknown illuminants or too little data for the statistics.
     """
-    from analysis.stats import permutation_anova
-
     points = add_degree_of_adaptation(white_points(trials, settings), settings)
     factors = list(settings.factors)
     conditions = summarise_conditions(points, settings)
@@ -485,9 +483,9 @@ def analyse(trials: pd.DataFrame, settings: AdaptationSettings = AdaptationSetti
         if name is not None:
             illuminants[f"{level} ({name})"] = illuminant_uv(name)
     targets = {settings.target_name(level) for level in points[factors[0]].unique()}
-    return AdaptationResult(points, conditions, anova, illuminants, parse_chromaticity(settings.neutral, "neutral reference"),
-                            settings, dropped, trials.attrs.get("source", ""),
-                            {name: illuminant_uv(name) for name in sorted(targets)})
+    neutral = parse_chromaticity(settings.neutral, "neutral reference")
+    return AdaptationResult(points, conditions, anova, illuminants, neutral, settings, dropped,
+                            trials.attrs.get("source", ""), {name: illuminant_uv(name) for name in sorted(targets)})
 
 
 def format_report(result: AdaptationResult) -> str:
@@ -520,15 +518,18 @@ def format_report(result: AdaptationResult) -> str:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The script's options (shared with ``surfacedisplay analyze adaptation``)."""
-    parser.add_argument("data", metavar="DATA", help="data folder (sessions.sqlite or psychds/), Psych-DS folder or *_data.csv")
-    parser.add_argument("-o", "--output", required=True, metavar="FIG.png", help="figure path (PNG; PDF and JSON beside it)")
+    parser.add_argument("data", metavar="DATA",
+                        help="data folder (sessions.sqlite or psychds/), Psych-DS folder or *_data.csv")
+    parser.add_argument("-o", "--output", required=True, metavar="FIG.png",
+                        help="figure path (PNG; PDF and JSON beside it)")
     parser.add_argument("--factors", default=",".join(DEFAULT_FACTORS),
                         help="design factor columns, surround first (default surround,rendering)")
     parser.add_argument("--subject-column", default="subject", help="subject column (default subject)")
     parser.add_argument("--u-column", help="column of the chosen patch's u'")
     parser.add_argument("--v-column", help="column of the chosen patch's v'")
     parser.add_argument("--uv-column", help="column holding [u', v'] of the chosen patch")
-    parser.add_argument("--neutral", default=DEFAULT_NEUTRAL, help="neutral reference: illuminant name or u,v (default E)")
+    parser.add_argument("--neutral", default=DEFAULT_NEUTRAL,
+                        help="neutral reference: illuminant name or u,v (default E)")
     parser.add_argument("--rendering-illuminant", default=DEFAULT_RENDERING_ILLUMINANT,
                         help="illuminant the patches were rendered for, the target with the booth off (default A)")
     parser.add_argument("--target", help="one illuminant D is measured towards in every condition (e.g. A, with "
@@ -537,7 +538,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="surround level to illuminant name (repeatable), e.g. daylight=D50")
     parser.add_argument("--last-trials", type=int, help="use the last N trials of each subject and condition")
     parser.add_argument("--confidence", type=float, default=0.95, help="interval coverage (default 0.95)")
-    parser.add_argument("--resamples", type=int, default=2000, help="bootstrap resamples and permutations (default 2000)")
+    parser.add_argument("--resamples", type=int, default=2000,
+                        help="bootstrap resamples and permutations (default 2000)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the resampling")
     parser.add_argument("--json", action="store_true", help="print the numbers as JSON")
 
@@ -564,8 +566,6 @@ def settings_from_args(args: argparse.Namespace) -> AdaptationSettings:
 
 def run(args: argparse.Namespace) -> int:
     """Load, analyse, plot, write the numbers, report."""
-    from analysis.figures import output_paths, write_report
-
     output_paths(args.output)  # a bad -o fails before the work, not after
     settings = settings_from_args(args)
     result = analyse(load_trials(args.data), settings)
@@ -574,12 +574,5 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m analysis.adaptation DATA -o FIG.png``."""
-    from analysis.cli import run_script
-
-    return run_script("analysis.adaptation", __doc__.splitlines()[0], add_arguments, run, argv)
-
-
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(run_script(sys.modules[__name__]))

@@ -13,6 +13,9 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
+from analysis.figures import new_figure, save_figure
+from analysis.stats import ellipse_axes
+
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
@@ -82,14 +85,11 @@ def plot(result: WhitePointResult, out: str, title: str | None = None):
         One data axes, limits ``(u_min, u_max, v_min, v_max)``; one legend
         entry per condition.
     """
-    from matplotlib.patches import Ellipse
-
-    from analysis.figures import new_figure, save_figure
-    from analysis.stats import ellipse_axes
+    from matplotlib.patches import Ellipse  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
     figure, axes = new_figure(6.4, 6.0)
-    import colour.plotting as cplot
-    from colour.plotting.temperature import plot_planckian_locus
+    import colour.plotting as cplot  # noqa: PLC0415 - heavy dependency (colour), loaded on first use
+    from colour.plotting.temperature import plot_planckian_locus  # noqa: PLC0415 - heavy dependency (colour), loaded on first use
 
     factors = list(result.settings.factors)
     points = result.points
@@ -138,7 +138,7 @@ def plot(result: WhitePointResult, out: str, title: str | None = None):
     for label, uv in result.illuminants.items():
         axes.scatter([uv[0]], [uv[1]], s=320, marker="^", color="none", edgecolors="black", linewidths=1.6, zorder=6)
         axes.annotate(label, uv, xytext=(0, -22), textcoords="offset points", fontsize=8, ha="center", zorder=7)
-    for name, uv in result.targets.items():
+    for uv in result.targets.values():
         axes.plot([result.neutral[0], uv[0]], [result.neutral[1], uv[1]], color="0.35", linestyle=":",
                   linewidth=1.0, zorder=2)
     axes.scatter([result.neutral[0]], [result.neutral[1]], s=60, marker="+", color="black", zorder=6)
@@ -149,8 +149,8 @@ def plot(result: WhitePointResult, out: str, title: str | None = None):
     axes.set_aspect("equal")
     axes.set_xlabel("CIE u'")
     axes.set_ylabel("CIE v'")
-    axes.set_title(title or "White points by condition (mean and %d%% bootstrap ellipse over subjects)"
-                   % round(result.settings.confidence * 100), fontsize=9)
+    axes.set_title(title or f"White points by condition (mean and {round(result.settings.confidence * 100):d}% "
+                   "bootstrap ellipse over subjects)", fontsize=9)
     axes.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, fontsize=7, frameon=False)
     figure.tight_layout()
     return save_figure(figure, out, [axes])

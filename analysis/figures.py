@@ -6,6 +6,8 @@ importing :mod:`analysis` never touches matplotlib's global state.
 
 from __future__ import annotations
 
+import json
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,10 +54,10 @@ def new_figure(width_in: float = 6.4, height_in: float = 4.8, **kwargs: Any):
     tuple
         ``(figure, axes)``; pass ``nrows``/``ncols`` for subplots.
     """
-    import matplotlib
+    import matplotlib  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
     matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
     return plt.subplots(figsize=(width_in, height_in), dpi=FIGURE_DPI, **kwargs)
 
@@ -95,7 +97,7 @@ def save_figure(figure, out: str | Path, data_axes: Sequence = ()) -> FigureRepo
     -------
     FigureReport
     """
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
     png, pdf = output_paths(out)
     try:
@@ -142,9 +144,6 @@ def write_report(result: Any, figure: FigureReport, out: str | Path, *, as_json:
     box_key
         Name of the data-region box in the JSON (``"bounding_box_uv"``, ...).
     """
-    import json
-    import sys
-
     numbers = result.to_dict()
     numbers["figure"] = {"png": str(figure.png), "pdf": str(figure.pdf), box_key: list(figure.limits[0])}
     sidecar = sidecar_path(out, ".json")

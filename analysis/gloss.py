@@ -39,8 +39,9 @@ Paired comparisons (``pairs``)
     ``P(i chosen over j) = Φ(s_i − s_j)`` (unit: the SD of a discriminal
     difference, σ√2 — the unit of the engine's least-squares
     :func:`experiments.tasks.scaling.thurstone_case_v`, which it matches on
-    complete data; maximum likelihood also copes with pairs never compared), with half a count added to both directions of a pair whose
-    comparisons were unanimous, so that a stimulus that always wins keeps a
+    complete data; maximum likelihood also copes with pairs never compared),
+    with half a count added to both directions of a pair whose comparisons
+    were unanimous, so that a stimulus that always wins keeps a
     finite value. The first stimulus (the lowest gloss when the names are
     numbers, else the first in sort order) is the anchor at 0 — a fixed
     stimulus rather than the minimum, so the bootstrap intervals are those of
@@ -62,7 +63,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from analysis.figures import new_figure, output_paths, save_figure, write_report
 from analysis.loader import drop_missing, load_trials, numeric_column, resolve_column
+from analysis.probit import bootstrap_probit
+from analysis.script import run_script
 from analysis.thurstone import thurstone_case_v
 from surfacedisplay.errors import InputError
 
@@ -153,7 +157,7 @@ def matching_trials(trials: pd.DataFrame, settings: GlossSettings) -> pd.DataFra
     InputError
         When a column is missing or no trial is usable.
     """
-    import pandas as pd
+    import pandas as pd  # noqa: PLC0415 - heavy dependency (pandas), loaded on first use
 
     subject = resolve_column(trials, "the subject", (settings.subject,))
     reference = resolve_column(trials, "the reference's gloss units", REFERENCE_CANDIDATES, settings.reference_column)
@@ -191,9 +195,7 @@ def subject_pses(table: pd.DataFrame, settings: GlossSettings) -> tuple[pd.DataF
     tuple
         ``(table, draws)``: the DataFrame of fits and ``{(subject, reference): (n_resamples,) PSEs}``.
     """
-    import pandas as pd
-
-    from analysis.probit import bootstrap_probit
+    import pandas as pd  # noqa: PLC0415 - heavy dependency (pandas), loaded on first use
 
     rows, draws = [], {}
     for index, ((subject, reference), group) in enumerate(table.groupby(["subject", "reference_gu"], sort=True)):
@@ -247,7 +249,7 @@ def fit_power_law(reference_gu: np.ndarray, pse: np.ndarray) -> tuple[float, flo
     InputError
         With fewer than two references, a non-positive reference, or no convergence.
     """
-    from scipy.optimize import curve_fit
+    from scipy.optimize import curve_fit  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
     g = np.asarray(reference_gu, dtype=float)
     y = np.asarray(pse, dtype=float)
@@ -276,8 +278,8 @@ def isotonic_curve(reference_gu: np.ndarray, pse: np.ndarray):
     tuple
         ``(levels, isotonic_values, interpolator)``.
     """
-    from scipy.interpolate import PchipInterpolator
-    from scipy.optimize import isotonic_regression
+    from scipy.interpolate import PchipInterpolator  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
+    from scipy.optimize import isotonic_regression  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
     g = np.asarray(reference_gu, dtype=float)
     order = np.argsort(g)
@@ -344,8 +346,12 @@ def analyse_matching(trials: pd.DataFrame, settings: GlossSettings = GlossSettin
                 continue
             ks.append(kb)
             betas.append(bb)
-        interval = (lambda v, c: [float(np.percentile(v, tail)), float(np.percentile(v, 100 - tail))]
-                    if len(v) else [c, c])
+
+        def interval(values: list[float], estimate: float) -> list[float]:
+            if not values:
+                return [estimate, estimate]
+            return [float(np.percentile(values, tail)), float(np.percentile(values, 100 - tail))]
+
         curve.update({"k": k, "beta": beta, "k_ci": interval(ks, k), "beta_ci": interval(betas, beta)})
     return MatchingResult(pses, pooled, curve, settings, trials.attrs.get("source", ""))
 
@@ -357,8 +363,6 @@ def plot_matching(result: MatchingResult, out: str):
     -------
     analysis.figures.FigureReport
     """
-    from analysis.figures import new_figure, save_figure
-
     figure, axes = new_figure(6.4, 5.0)
     pses = result.pses
     subjects = sorted(pses["subject"].unique())
@@ -372,9 +376,9 @@ def plot_matching(result: MatchingResult, out: str):
     y = np.array([p["pse"] for p in pooled])
     low = np.array([p["pse_low"] for p in pooled])
     high = np.array([p["pse_high"] for p in pooled])
+    label = f"pooled PSE ({round(result.settings.confidence * 100)}% CI, n={len(subjects)} subjects)"
     axes.errorbar(x, y, yerr=[y - low, high - y], color="#d62728", marker="s", markersize=7, linewidth=0,
-                  elinewidth=1.6, capsize=4, zorder=4, label=f"pooled PSE ({round(result.settings.confidence * 100)}% CI, "
-                                                               f"n={len(subjects)} subjects)")
+                  elinewidth=1.6, capsize=4, zorder=4, label=label)
     lo_x = 0.0
     hi_x = float(x.max()) * 1.1 if x.size else 1.0
     grid = np.linspace(max(float(x.min()) * 0.5, 1e-6) if x.size else 0.0, hi_x, 200)
@@ -517,8 +521,6 @@ def plot_pairs(result: PairsResult, out: str):
     -------
     analysis.figures.FigureReport
     """
-    from analysis.figures import new_figure, save_figure
-
     figure, axes = new_figure(6.4, 4.6)
     numeric = all(_sort_key(n)[0] == 0 for n in result.names)
     x = np.array([float(n) for n in result.names]) if numeric else np.arange(len(result.names), dtype=float)
@@ -546,7 +548,8 @@ def plot_pairs(result: PairsResult, out: str):
 def format_report(result) -> str:
     """The numbers as text."""
     if isinstance(result, PairsResult):
-        lines = [f"Thurstone Case V scale from {result.source} ({result.n_subjects} subjects, {result.n_trials} trials)",
+        lines = [f"Thurstone Case V scale from {result.source} ({result.n_subjects} subjects, "
+                 f"{result.n_trials} trials)",
                  f"{'stimulus':<16}{'scale':>8}  CI"]
         for n, v, lo, hi in zip(result.names, result.scale, result.low, result.high):
             lines.append(f"{n:<16}{v:>8.3f}  [{lo:.3f}, {hi:.3f}]")
@@ -554,26 +557,30 @@ def format_report(result) -> str:
     lines = [f"gloss PSEs from {result.source}",
              f"{'reference GU':>12}{'n':>4}{'PSE':>9}  CI"]
     for p in result.pooled:
-        lines.append(f"{p['reference_gu']:>12g}{p['n_subjects']:>4}{p['pse']:>9.2f}  [{p['pse_low']:.2f}, {p['pse_high']:.2f}]")
+        lines.append(f"{p['reference_gu']:>12g}{p['n_subjects']:>4}{p['pse']:>9.2f}  "
+                     f"[{p['pse_low']:.2f}, {p['pse_high']:.2f}]")
     c = result.curve
     if c["kind"] == "power":
-        lines.append(f"power law PSE = k g^beta: k = {c['k']:.4g} [{c['k_ci'][0]:.4g}, {c['k_ci'][1]:.4g}], beta = {c['beta']:.4f} "
-                     f"[{c['beta_ci'][0]:.4f}, {c['beta_ci'][1]:.4f}]")
+        lines.append(f"power law PSE = k g^beta: k = {c['k']:.4g} [{c['k_ci'][0]:.4g}, {c['k_ci'][1]:.4g}], "
+                     f"beta = {c['beta']:.4f} [{c['beta_ci'][0]:.4f}, {c['beta_ci'][1]:.4f}]")
     lines.append(f"pooled PSEs monotone in physical gloss: {'yes' if c['pooled_means_monotone'] else 'no'}")
     return "\n".join(lines)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The script's options (shared with ``surfacedisplay analyze gloss``)."""
-    parser.add_argument("data", metavar="DATA", help="data folder (sessions.sqlite or psychds/), Psych-DS folder or *_data.csv")
-    parser.add_argument("-o", "--output", required=True, metavar="FIG.png", help="figure path (PNG; PDF and JSON beside it)")
+    parser.add_argument("data", metavar="DATA",
+                        help="data folder (sessions.sqlite or psychds/), Psych-DS folder or *_data.csv")
+    parser.add_argument("-o", "--output", required=True, metavar="FIG.png",
+                        help="figure path (PNG; PDF and JSON beside it)")
     parser.add_argument("--design", choices=("auto", "match", "pairs"), default="auto",
                         help="matching (PSEs) or paired comparisons (Thurstone); auto: from the columns")
     parser.add_argument("--subject-column", default="subject")
     parser.add_argument("--reference-column", help="column of the reference's gloss units")
     parser.add_argument("--test-column", help="column of the test's gloss units")
     parser.add_argument("--answer-column", help="column of the answer (default value)")
-    parser.add_argument("--test-answer", default="test", help="answer meaning 'the test looked glossier' (default test)")
+    parser.add_argument("--test-answer", default="test",
+                        help="answer meaning 'the test looked glossier' (default test)")
     parser.add_argument("--curve", choices=CURVES, default="power", help="monotone curve through the PSEs")
     parser.add_argument("--confidence", type=float, default=0.95)
     parser.add_argument("--resamples", type=int, default=2000)
@@ -583,8 +590,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load, analyse, plot, write the numbers, report."""
-    from analysis.figures import output_paths, write_report
-
     output_paths(args.output)  # a bad -o fails before the work, not after
     if args.resamples < 10:
         raise InputError(f"--resamples: at least 10, got {args.resamples}")
@@ -603,12 +608,5 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m analysis.gloss DATA -o FIG.png``."""
-    from analysis.cli import run_script
-
-    return run_script("analysis.gloss", __doc__.splitlines()[0], add_arguments, run, argv)
-
-
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(run_script(sys.modules[__name__]))

@@ -55,7 +55,20 @@ from typing import Any
 
 import numpy as np
 
+from surfacedisplay.devices.pr655 import PR655
+from surfacedisplay.display.final_pass import final_pass
 from surfacedisplay.errors import InputError
+from surfacedisplay.geometry import DisplayPose
+from surfacedisplay.geometry.rayplane import LightPlane
+from surfacedisplay.lab.calibration import calibrate_simulated_display
+from surfacedisplay.lab.pr655_twin import PR655Twin
+from surfacedisplay.lab.simulated_panel import SimulatedPanel
+from surfacedisplay.lighting import LightBooth, LightSource
+from surfacedisplay.materials.ward_dur import ward_dur_lobe
+from surfacedisplay.render.reference import render
+from surfacedisplay.render.scene import Scene
+from surfacedisplay.render.surfaces import uniform
+from surfacedisplay.spectral import WAVELENGTHS, ChannelBasis
 
 
 @dataclass(frozen=True)
@@ -166,8 +179,6 @@ class Goniometer:
 
     def aperture_plane(self):
         """The aperture as a :class:`~surfacedisplay.geometry.rayplane.LightPlane` facing the sample."""
-        from surfacedisplay.geometry.rayplane import LightPlane
-
         toward_lamp = self.lamp_direction()
         a_dir = np.array([0.0, 1.0, 0.0])
         b_dir = np.cross(-toward_lamp, a_dir)  # A × B = −l: the plane's normal faces the sample
@@ -177,11 +188,10 @@ class Goniometer:
 
     def lamp_spectrum(self) -> np.ndarray:
         """(81,) relative spectral power of the lamp (Planckian at ``lamp_cct_k``, colour-science)."""
-        import colour
+        import colour  # noqa: PLC0415 - heavy dependency (colour), loaded on first use
 
-        from surfacedisplay.spectral import WAVELENGTHS
-
-        shape = colour.SpectralShape(float(WAVELENGTHS[0]), float(WAVELENGTHS[-1]), float(WAVELENGTHS[1] - WAVELENGTHS[0]))
+        step_nm = float(WAVELENGTHS[1] - WAVELENGTHS[0])
+        shape = colour.SpectralShape(float(WAVELENGTHS[0]), float(WAVELENGTHS[-1]), step_nm)
         values = np.asarray(colour.sd_blackbody(self.lamp_cct_k, shape).values, dtype=float)
         return values / values.max()
 
@@ -215,8 +225,6 @@ def model_luminance(sample: GlossSample, theta_rad: np.ndarray, gonio: Goniomete
     numpy.ndarray
         (N,) luminance.
     """
-    from surfacedisplay.materials.ward_dur import ward_dur_lobe
-
     points, area, lamp_normal = gonio.aperture_points()
     centre = np.asarray(gonio.centre_m)
     to_lamp = points - centre
@@ -266,18 +274,6 @@ def gloss_reproduction(samples: Sequence[GlossSample] = GLOSS_SAMPLES, angles_de
         luminance lists (cd/m²), the codes' out-of-gamut flags and summary
         errors (peak ratio, RMS of log10 luminance).
     """
-    from surfacedisplay.devices.pr655 import PR655
-    from surfacedisplay.display.final_pass import final_pass
-    from surfacedisplay.geometry import DisplayPose
-    from surfacedisplay.lab.calibration import calibrate_simulated_display
-    from surfacedisplay.lab.pr655_twin import PR655Twin
-    from surfacedisplay.lab.simulated_panel import SimulatedPanel
-    from surfacedisplay.lighting import LightBooth, LightSource
-    from surfacedisplay.render.reference import render
-    from surfacedisplay.render.scene import Scene
-    from surfacedisplay.render.surfaces import uniform
-    from surfacedisplay.spectral import ChannelBasis
-
     started = time.perf_counter()
     angles = detector_angles_deg() if angles_deg is None else np.asarray(angles_deg, dtype=float)
     if angles.ndim != 1 or angles.size == 0 or np.any(angles <= 0) or np.any(angles >= 90):

@@ -44,6 +44,10 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
+from experiments.storage import DB_NAME, SessionStore
+from experiments.storage.psychds import load
 from surfacedisplay.config.limits import MAX_DATA_TABLE_BYTES, REPORT_LIMITS
 from surfacedisplay.config.reader import load_json, read_text
 from surfacedisplay.errors import InputError
@@ -85,9 +89,7 @@ def _decode(cell: Any) -> Any:
 
 def _from_store(data_dir: Path) -> pd.DataFrame:
     """Trials of every session in a ``sessions.sqlite``, as the export would write them."""
-    import pandas as pd
-
-    from experiments.storage import SessionStore
+    import pandas as pd  # noqa: PLC0415 - heavy dependency (pandas), loaded on first use
 
     records: list[dict[str, Any]] = []
     with SessionStore(data_dir) as store:
@@ -103,10 +105,7 @@ def _from_store(data_dir: Path) -> pd.DataFrame:
 
 def _read(path: Path) -> tuple[pd.DataFrame, str]:
     """The raw table and a description of where it came from."""
-    import pandas as pd
-
-    from experiments.storage import DB_NAME
-    from experiments.storage.psychds import load
+    import pandas as pd  # noqa: PLC0415 - heavy dependency (pandas), loaded on first use
 
     if not path.exists():
         raise InputError(f"{path}: no such file or folder")
@@ -148,7 +147,7 @@ def load_trials(path: str | Path) -> pd.DataFrame:
     InputError
         When nothing is there, it cannot be read, or it holds no trials.
     """
-    import pandas as pd
+    import pandas as pd  # noqa: PLC0415 - heavy dependency (pandas), loaded on first use
 
     path = Path(path)
     table, source = _read(path)
@@ -217,8 +216,7 @@ def numeric_column(frame: pd.DataFrame, column: str, quantity: str) -> pd.Series
     InputError
         When a non-empty cell is not a finite number.
     """
-    import numpy as np
-    import pandas as pd
+    import pandas as pd  # noqa: PLC0415 - heavy dependency (pandas), loaded on first use
 
     values = pd.to_numeric(frame[column], errors="coerce")
     bad = values.isna() & frame[column].notna()

@@ -20,7 +20,6 @@ negative slope, so a negative σ: reported as it is, not hidden.
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import log_ndtr, ndtr
 
 from surfacedisplay.errors import InputError
 
@@ -51,6 +50,8 @@ def fit_probit(x: np.ndarray, y: np.ndarray, weights: np.ndarray | None = None) 
     InputError
         When a row's levels do not vary.
     """
+    from scipy.special import ndtr  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
+
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     w = np.ones_like(x) if weights is None else np.asarray(weights, dtype=float)
@@ -101,6 +102,8 @@ def fit_probit(x: np.ndarray, y: np.ndarray, weights: np.ndarray | None = None) 
 
 def log_likelihood(x: np.ndarray, y: np.ndarray, pse: float, sigma: float) -> float:
     """Log-likelihood of answers under ``Φ((x − pse)/σ)`` (for checks and reports)."""
+    from scipy.special import log_ndtr  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
+
     eta = (np.asarray(x, dtype=float) - pse) / sigma
     y = np.asarray(y, dtype=float)
     return float(np.sum(y * log_ndtr(eta) + (1.0 - y) * log_ndtr(-eta)))

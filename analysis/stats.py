@@ -69,7 +69,7 @@ def bootstrap_mean_ci(values: Sequence[float], confidence: float = 0.95, n_resam
         (low, high); both equal the value when there is a single subject's
         value or no spread.
     """
-    from scipy import stats
+    from scipy import stats  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
     x = np.asarray(values, dtype=float)
     confidence = _check_level(confidence)
@@ -110,7 +110,7 @@ def bootstrap_mean_2d(points: np.ndarray, confidence: float = 0.95, n_resamples:
     -------
     Bootstrap2D
     """
-    from scipy import stats
+    from scipy import stats  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
     p = np.asarray(points, dtype=float)
     confidence = _check_level(confidence)
@@ -146,7 +146,7 @@ def ellipse_axes(covariance: np.ndarray, confidence: float = 0.95) -> tuple[floa
     tuple of float
         ``(width, height, angle_deg)`` as :class:`matplotlib.patches.Ellipse` takes them.
     """
-    from scipy import stats
+    from scipy import stats  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
     covariance = np.asarray(covariance, dtype=float)
     scale = float(stats.chi2.ppf(_check_level(confidence), 2))
@@ -208,10 +208,10 @@ def _cube(frame, dv: str, subject: str, factors: Sequence[str]) -> tuple[np.ndar
     """
     levels = [sorted(frame[f].unique(), key=str) for f in factors]
     subjects = sorted(frame[subject].unique(), key=str)
-    shape = (len(subjects),) + tuple(len(l) for l in levels)
+    shape = (len(subjects),) + tuple(len(values) for values in levels)
     cube = np.full(shape, np.nan)
     s_index = {s: i for i, s in enumerate(subjects)}
-    l_index = [{v: i for i, v in enumerate(l)} for l in levels]
+    l_index = [{v: i for i, v in enumerate(values)} for values in levels]
     for row in frame[[subject, *factors, dv]].itertuples(index=False):
         where = (s_index[row[0]],) + tuple(l_index[k][row[1 + k]] for k in range(len(factors)))
         if not np.isnan(cube[where]):
@@ -319,7 +319,7 @@ def rm_anova(frame, dv: str, subject: str, factors: Sequence[str]) -> list[Anova
         With fewer than two subjects, a factor with a single level, or a
         subject missing a cell.
     """
-    from scipy import stats
+    from scipy import stats  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
     factors = list(factors)
     if not 1 <= len(factors) <= 2:
@@ -327,9 +327,9 @@ def rm_anova(frame, dv: str, subject: str, factors: Sequence[str]) -> list[Anova
     cube, levels = _cube(frame, dv, subject, factors)
     if cube.shape[0] < 2:
         raise InputError("rm_anova: needs at least two subjects with every condition")
-    for f, l in zip(factors, levels):
-        if len(l) < 2:
-            raise InputError(f"rm_anova: factor {f!r} has a single level ({l[0]!r}); nothing to test")
+    for f, values in zip(factors, levels):
+        if len(values) < 2:
+            raise InputError(f"rm_anova: factor {f!r} has a single level ({values[0]!r}); nothing to test")
     table = []
     for row in _effects_from_cube(cube, factors):
         f = _f_ratio(row)

@@ -26,9 +26,9 @@ def thurstone_case_v(counts: np.ndarray) -> np.ndarray:
     InputError
         When the comparisons do not connect every stimulus.
     """
-    from scipy.optimize import minimize
-    from scipy.sparse.csgraph import connected_components
-    from scipy.special import log_ndtr
+    from scipy.optimize import minimize  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
+    from scipy.sparse.csgraph import connected_components  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
+    from scipy.special import log_ndtr  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
     c = np.asarray(counts, dtype=float)
     k = c.shape[0]

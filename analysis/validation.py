@@ -42,7 +42,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from analysis.figures import new_figure, output_paths, save_figure, sidecar_path
+from analysis.gloss_reproduction import GLOSS_SAMPLES, gloss_reproduction
 from analysis.loader import read_json_report
+from analysis.script import run_script
+from surfacedisplay.display.calibration_io import read_calibration
 from surfacedisplay.errors import InputError
 
 #: ImpastoR Table 1, six-channel simulation columns (mean, std, p90, max).
@@ -81,7 +87,8 @@ def read_report(path: str | Path) -> tuple[str, dict[str, Any]]:
     results = data.get("results") if isinstance(data, dict) else None
     if isinstance(results, list):
         for index, row in enumerate(results):
-            missing = [k for k in ("chart", "illuminant", "n", *STATISTICS) if not isinstance(row, dict) or k not in row]
+            needed = ("chart", "illuminant", "n", *STATISTICS)
+            missing = [k for k in needed if not isinstance(row, dict) or k not in row]
             if missing:
                 raise InputError(f"{path}: results[{index}] has no field {missing[0]!r} "
                                  "(expected 'surfacedisplay validate color --json')")
@@ -131,7 +138,8 @@ def table1_rows(simulation: dict | None, screen: dict | None, chart: str | None 
         charts = [r["chart"] for r in simulation["results"]]
         wanted = chart or (screen or {}).get("chart") or charts[0]
         if wanted not in charts:
-            raise InputError(f"chart {wanted!r} is not in the simulation report (have: {', '.join(dict.fromkeys(charts))})")
+            have = ", ".join(dict.fromkeys(charts))
+            raise InputError(f"chart {wanted!r} is not in the simulation report (have: {have})")
         sim_rows = {r["illuminant"]: r for r in simulation["results"] if r["chart"] == wanted}
     screen_rows = (screen or {}).get("results", {})
     sources = [s for s in SOURCE_ORDER if s in sim_rows or s in screen_rows]
@@ -218,10 +226,6 @@ def plot_gloss_reproduction(report: dict[str, Any], out: str | Path):
     analysis.figures.FigureReport
         One data axes per sample.
     """
-    import numpy as np
-
-    from analysis.figures import new_figure, save_figure
-
     samples = report["samples"]
     n = len(samples)
     cols = min(5, n)
@@ -290,8 +294,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Read the reports, write Table 1 and/or Fig. 15, report."""
-    from analysis.figures import output_paths, sidecar_path
-
     if args.gloss or any(str(path).endswith(".json") for path in args.data):
         output_paths(args.output if Path(args.output).suffix.lower() in ("", ".png", ".pdf")
                      else Path(args.output).with_suffix(""))  # a bad -o fails before the work
@@ -312,8 +314,6 @@ def run(args: argparse.Namespace) -> int:
         text += [table1_markdown(rows), f"Table 1: {csv_path} and {md_path}"]
     gloss = reports.get("gloss_reproduction")
     if args.gloss and gloss is None:
-        from analysis.gloss_reproduction import GLOSS_SAMPLES, gloss_reproduction
-
         samples = GLOSS_SAMPLES
         if args.samples:
             wanted = [s.strip() for s in args.samples.split(",") if s.strip()]
@@ -324,8 +324,6 @@ def run(args: argparse.Namespace) -> int:
             samples = tuple(known[w] for w in wanted)
         model = None
         if args.calibration:
-            from surfacedisplay.display.calibration_io import read_calibration
-
             model = read_calibration(args.calibration).model
         gloss = gloss_reproduction(samples, model=model, seed=args.seed)
     if gloss is not None:
@@ -343,12 +341,5 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m analysis.validation REPORT.json ... [--gloss] -o OUT``."""
-    from analysis.cli import run_script
-
-    return run_script("analysis.validation", __doc__.splitlines()[0], add_arguments, run, argv)
-
-
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(run_script(sys.modules[__name__]))

@@ -6,6 +6,8 @@ Registered through the ``surfacedisplay.commands`` entry point ``demo``.
 from __future__ import annotations
 
 import argparse
+import json
+import sys
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -27,10 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def handle(args: argparse.Namespace) -> int:
     """Run the demo and print what it wrote."""
-    import json
-    import sys
-
-    from surfacedisplay_demo.pipeline import run_demo
+    from surfacedisplay_demo.pipeline import run_demo  # noqa: PLC0415 - loaded when the command runs
 
     say = (lambda line: print(line, file=sys.stderr)) if args.json else print
     summary = run_demo(args.out, subjects=args.subjects, renderer=args.renderer, protocol_path=args.protocol,

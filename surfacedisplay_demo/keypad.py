@@ -18,7 +18,9 @@ from __future__ import annotations
 from typing import Any
 
 from experiments.responses.base import Query, Response
+from experiments.responses.devices import KeyDeviceSource
 from experiments.responses.simulated import Policy
+from surfacedisplay.devices.hid_keypad import HidKeypad, SimulatedHidKeypad
 
 
 class KeypadObserver:
@@ -35,9 +37,6 @@ class KeypadObserver:
     answers_at_once = True
 
     def __init__(self, policy: Policy) -> None:
-        from experiments.responses.devices import KeyDeviceSource
-        from surfacedisplay.devices.hid_keypad import HidKeypad, SimulatedHidKeypad
-
         self.policy = policy
         self.twin = SimulatedHidKeypad()
         self.driver = HidKeypad(self.twin, name="keypad", threaded=False)

@@ -29,7 +29,18 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from experiments.observers.neutral_point import NeutralPointObserver
+from experiments.protocol import Protocol
+from experiments.responses.simulated import task_observer
+from experiments.session.runner import run_session
+from experiments.storage import SessionStore
+from experiments.storage.psychds import export
+from experiments.tasks.neutral_point import NeutralPoint
 from surfacedisplay.errors import InputError
+from surfacedisplay_demo.calibration import simulated_display_model
+from surfacedisplay_demo.figure import adaptation_figure, degree_table
+from surfacedisplay_demo.keypad import KeypadObserver
+from surfacedisplay_demo.presenter import SurfaceDisplayPresenter
 
 #: Files and folders the demo writes (and clears on a re-run).
 OUTPUTS = ("sessions.sqlite", "sessions.sqlite-wal", "sessions.sqlite-shm", "psychds", "figures", "demo.json")
@@ -78,18 +89,6 @@ def run_demo(out: str | Path, *, subjects: int = 3, renderer: str = "auto", prot
     dict
         JSON-able: files written, sessions, degrees of adaptation, renderer statistics, timings.
     """
-    from experiments.observers.neutral_point import NeutralPointObserver
-    from experiments.protocol import Protocol
-    from experiments.responses.simulated import task_observer
-    from experiments.session.runner import run_session
-    from experiments.storage import SessionStore
-    from experiments.storage.psychds import export
-    from experiments.tasks.neutral_point import NeutralPoint
-    from surfacedisplay_demo.calibration import simulated_display_model
-    from surfacedisplay_demo.figure import adaptation_figure, degree_table
-    from surfacedisplay_demo.keypad import KeypadObserver
-    from surfacedisplay_demo.presenter import SurfaceDisplayPresenter
-
     if not 1 <= int(subjects) <= 24:
         raise InputError(f"--subjects {subjects}: use 1 to 24")
     started = time.perf_counter()

@@ -37,16 +37,25 @@ from typing import Any
 
 import numpy as np
 
+from surfacedisplay.display.final_pass import FinalPassResult, final_pass, predicted_flare_xyz, view_angles
+from surfacedisplay.display.model import DisplayModel
 from surfacedisplay.errors import DeviceError, InputError
+from surfacedisplay.geometry import DisplayPose
+from surfacedisplay.lighting import LightBooth
 from surfacedisplay.lighting.booth import BOOTH_SOURCE_NAMES
+from surfacedisplay.materials.maps import MaterialMaps
+from surfacedisplay.render import reference
+from surfacedisplay.render.gpu import GpuRenderer
+from surfacedisplay.render.gpu.final import flare_lights
+from surfacedisplay.render.preview import preview_srgb
+from surfacedisplay.render.scene import Scene
+from surfacedisplay.spectral import ChannelBasis
 
 RENDERERS = ("auto", "gpu", "reference")
 
 
-def default_pose():
+def default_pose() -> DisplayPose:
     """The display on the booth floor, tilted back 30°, screen centre 12 cm above its pivot."""
-    from surfacedisplay.geometry import DisplayPose
-
     return DisplayPose(np.array([0.0, 0.05, 0.05]), np.array([0.0, 0.12, 0.0]), np.radians(30.0), 0.0)
 
 
@@ -69,12 +78,9 @@ class SurfaceDisplayPresenter:
         Where to write previews (None: none).
     """
 
-    def __init__(self, display_model: Any, *, renderer: str = "auto", booth: Any = None, pose: Any = None,
-                 observer_m: tuple[float, float, float] = (0.0, 0.40, 0.70), snapshot_dir: str | Path | None = None
-                 ) -> None:
-        from surfacedisplay.lighting import LightBooth
-        from surfacedisplay.spectral import ChannelBasis
-
+    def __init__(self, display_model: DisplayModel, *, renderer: str = "auto", booth: LightBooth | None = None,
+                 pose: DisplayPose | None = None, observer_m: tuple[float, float, float] = (0.0, 0.40, 0.70),
+                 snapshot_dir: str | Path | None = None) -> None:
         if renderer not in RENDERERS:
             raise InputError(f"renderer {renderer!r} is not one of {', '.join(RENDERERS)}")
         self.model = display_model
@@ -83,7 +89,7 @@ class SurfaceDisplayPresenter:
         self.observer_m = np.asarray(observer_m, dtype=float)
         self.snapshot_dir = None if snapshot_dir is None else Path(snapshot_dir)
         self.snapshots: list[Path] = []
-        self._bases: dict[int, Any] = {6: ChannelBasis.default(6)}
+        self._bases: dict[int, ChannelBasis] = {6: ChannelBasis.default(6)}
         self.source = "off"
         self.sources: list[str] = []
         self.frames = 0
@@ -91,12 +97,10 @@ class SurfaceDisplayPresenter:
         self.out_of_gamut: list[float] = []
         self.flare_deficit: list[float] = []
         self.messages: list[str] = []
-        self.gpu = None
+        self.gpu: GpuRenderer | None = None
         self.renderer_name = "reference"
         self.fallback_reason: str | None = None
         if renderer in ("auto", "gpu"):
-            from surfacedisplay.render.gpu import GpuRenderer
-
             try:
                 self.gpu = GpuRenderer()
                 self.renderer_name = "gpu"
@@ -104,7 +108,7 @@ class SurfaceDisplayPresenter:
                 if renderer == "gpu":
                     raise
                 self.fallback_reason = str(error)
-        self._prepared: tuple[int, Any] | None = None
+        self._prepared: tuple[int, FinalPassResult] | None = None
         self._seen: set[tuple] = set()
 
     # -- the Presenter interface ---------------------------------------------------
@@ -163,34 +167,25 @@ class SurfaceDisplayPresenter:
             self.gpu = None
 
     # -- rendering -------------------------------------------------------------------
-    def _basis(self, channels: int):
-        from surfacedisplay.spectral import ChannelBasis
-
+    def _basis(self, channels: int) -> ChannelBasis:
         if channels not in self._bases:
             self._bases[channels] = ChannelBasis.default(channels)
         return self._bases[channels]
 
-    def scene(self, stimulus: Any, source_name: str | None = None):
+    def scene(self, stimulus: MaterialMaps, source_name: str | None = None) -> Scene:
         """The scene of a stimulus under ``source_name`` (default: its render source, else the booth's)."""
-        from surfacedisplay.render.scene import Scene
-
         name = source_name or getattr(stimulus, "render_source", None) or BOOTH_SOURCE_NAMES[self.source]
         return Scene(self.booth, name, self.pose, self.observer_m, stimulus, self._basis(stimulus.channels),
                      name=str(getattr(stimulus, "description", {}).get("kind", "stimulus")))
 
-    def render_xyz(self, scene) -> np.ndarray:
+    def render_xyz(self, scene: Scene) -> np.ndarray:
         """Absolute XYZ of a scene with the chosen renderer: (H, W, 3) float64."""
         if self.gpu is not None:
             return np.asarray(self.gpu.render(scene), dtype=float)
-        from surfacedisplay.render import reference
-
         return reference.render(scene)
 
-    def _flare(self, scene) -> np.ndarray | None:
+    def _flare(self, scene: Scene) -> np.ndarray | None:
         """Screen flare of the booth's actual light at every texel (None with the booth off)."""
-        from surfacedisplay.display.final_pass import predicted_flare_xyz
-        from surfacedisplay.render.gpu.final import flare_lights
-
         booth_source = BOOTH_SOURCE_NAMES[self.source]
         if booth_source == "off":
             return None
@@ -199,9 +194,7 @@ class SurfaceDisplayPresenter:
             return None
         return predicted_flare_xyz(scene.surface_points_m, self.pose.normal_world, self.observer_m, lights)
 
-    def _frame(self, stimulus: Any):
-        from surfacedisplay.display.final_pass import final_pass, view_angles
-
+    def _frame(self, stimulus: MaterialMaps) -> FinalPassResult:
         scene = self.scene(stimulus)
         started = time.perf_counter()
         xyz = self.render_xyz(scene)
@@ -223,9 +216,7 @@ class SurfaceDisplayPresenter:
         if key in self._seen:
             return
         self._seen.add(key)
-        from matplotlib.image import imsave
-
-        from surfacedisplay.render.preview import preview_srgb
+        from matplotlib.image import imsave  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
         self.snapshot_dir.mkdir(parents=True, exist_ok=True)
         name = "-".join(str(part) for part in key if part) + ".png"

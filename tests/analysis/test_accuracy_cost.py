@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from analysis import accuracy_cost
 from analysis.accuracy_cost import (
     COMBINED,
     WORST_CASE,
@@ -17,6 +18,7 @@ from analysis.accuracy_cost import (
     parse_records,
     plot,
 )
+from analysis.script import run_script
 from surfacedisplay.errors import InputError
 
 
@@ -86,7 +88,7 @@ def test_figure_content(tmp_path, figure_pixels):
     assert list(panels) == ["gloss_sweep", "impasto", COMBINED["mean"]]
     figure = plot(panels, tmp_path / "acc.png", "p95")
     assert len(figure.limits) == 3 and figure.legend_labels == ["settings", "Pareto front"]
-    for (name, panel), limits, box in zip(panels.items(), figure.limits, figure.pixel_boxes):
+    for panel, limits, box in zip(panels.values(), figure.limits, figure.pixel_boxes):
         times = [p.ms_per_frame for p in panel["points"]]
         errors = [p.p95 for p in panel["points"]]
         assert limits[0] < min(times) and limits[1] > max(times) and limits[2] == 0 and limits[3] > max(errors)
@@ -96,16 +98,16 @@ def test_figure_content(tmp_path, figure_pixels):
 
 
 def test_script_writes_fronts(tmp_path, capsys):
-    from analysis.accuracy_cost import main
 
     bench = tmp_path / "bench.json"
     bench.write_text(json.dumps(synthetic_bench()))
-    assert main([str(bench), "-o", str(tmp_path / "out" / "acc.png"), "--metric", "mean", "--json"]) == 0
+    out = tmp_path / "out" / "acc.png"
+    assert run_script(accuracy_cost, [str(bench), "-o", str(out), "--metric", "mean", "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
     assert printed["metric"] == "mean" and set(printed["panels"]) == {"gloss_sweep", "impasto", COMBINED["mean"]}
     assert (tmp_path / "out" / "acc.pdf").exists() and "| # | setting |" in (tmp_path / "out" / "acc.md").read_text()
     bench.write_text("[")
-    assert main([str(bench), "-o", str(tmp_path / "x.png")]) == 2
+    assert run_script(accuracy_cost, [str(bench), "-o", str(tmp_path / "x.png")]) == 2
     assert "JSON syntax error" in capsys.readouterr().err
 
 
@@ -137,17 +139,17 @@ def test_the_bench_accuracy_json(tmp_path):
     assert by_label["default"].mean == pytest.approx(0.40) and by_label["C9"].relative_time == pytest.approx(1.05)
     # mean over scenes: C3 (1.05 at 0.95x) is beaten by lights 8 (0.75 at 0.70x), lights 128 (0.35 at 2.5x) by C9
     assert [p.label for p in combined["front"]] == ["lights 8", "default", "C9"]
-    assert [p.label for p in pareto_front(combine_scenes(points, "mean"), "mean", "ms")] == ["lights 8", "default", "C9"]
+    front = pareto_front(combine_scenes(points, "mean"), "mean", "ms")
+    assert [p.label for p in front] == ["lights 8", "default", "C9"]
     worst = {p.label: p for p in combine_scenes(points, "worst")}
     assert worst["default"].mean == pytest.approx(0.50) and worst["default"].p95 == pytest.approx(1.0)
     flat = parse_records(synthetic_bench())
     with pytest.raises(InputError, match="no time relative to the default"):
         analyse(flat, "mean", "relative")
-    from analysis.accuracy_cost import main
 
     bench = tmp_path / "bench.json"
     bench.write_text(json.dumps(bench_rows()))
-    assert main([str(bench), "-o", str(tmp_path / "acc.png"), "--time", "relative"]) == 0
+    assert run_script(accuracy_cost, [str(bench), "-o", str(tmp_path / "acc.png"), "--time", "relative"]) == 0
     fronts = json.loads((tmp_path / "acc.json").read_text())
     assert fronts["time"] == "relative"
     assert [r["label"] for r in fronts["panels"][COMBINED["mean"]]["front"]] == ["lights 8", "default", "C9"]

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from synthetic import AdaptationTruth, paper_like_truth, write_adaptation_sessions
 
+from analysis import adaptation
 from analysis.adaptation import (
     AdaptationSettings,
     analyse,
@@ -18,6 +19,7 @@ from analysis.adaptation import (
 )
 from analysis.chromaticity import parse_chromaticity
 from analysis.loader import load_trials
+from analysis.script import run_script
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral.chromaticity import degree_of_adaptation, illuminant_uv
 
@@ -138,7 +140,8 @@ def test_figure_18_content(adaptation_data, tmp_path, figure_pixels):
     for c in result.conditions:
         assert figure_pixels.marked_near(figure.png, box, figure.limits[0], c["u_prime"], c["v_prime"]), c
     # and the blank corner of the diagram is background
-    assert not figure_pixels.marked_near(figure.png, box, figure.limits[0], u0 + 0.03 * (u1 - u0), v1 - 0.03 * (v1 - v0))
+    corner_u, corner_v = u0 + 0.03 * (u1 - u0), v1 - 0.03 * (v1 - v0)
+    assert not figure_pixels.marked_near(figure.png, box, figure.limits[0], corner_u, corner_v)
 
 
 def test_script_writes_png_pdf_json(adaptation_data, tmp_path):
@@ -160,9 +163,8 @@ def test_cli_errors_are_one_line_with_exit_2(tmp_path, capsys):
     code = main(["analyze", "adaptation", str(tmp_path), "-o", str(tmp_path / "f.png")])
     err = capsys.readouterr().err.strip()
     assert code == 2 and err.count("\n") == 0 and "no session data here" in err
-    from analysis.adaptation import main as script
 
-    code = script([str(tmp_path / "missing"), "-o", str(tmp_path / "f.png")])
+    code = run_script(adaptation, [str(tmp_path / "missing"), "-o", str(tmp_path / "f.png")])
     err = capsys.readouterr().err.strip()
     assert code == 2 and err.startswith("analysis.adaptation: error:") and "no such file" in err
 

@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import importlib
 import subprocess
 import sys
 
 import pytest
+
+from analysis.cli import ANALYSES
+from analysis.script import run_script
+from surfacedisplay.errors import InputError
 
 
 def test_analyze_is_discovered_with_its_four_analyses():
@@ -19,18 +24,31 @@ def test_analyze_is_discovered_with_its_four_analyses():
 @pytest.mark.parametrize("module", ["analysis.adaptation", "analysis.gloss", "analysis.validation",
                                     "analysis.accuracy_cost"])
 def test_each_module_is_a_script_with_output_option(module, capsys):
-    import importlib
-
     with pytest.raises(SystemExit) as info:
-        importlib.import_module(module).main(["--help"])
+        run_script(importlib.import_module(module), ["--help"])
     assert info.value.code == 0
     text = capsys.readouterr().out
     assert f"python -m {module}" in text and "-o" in text
 
 
+def test_python_m_runs_the_module_with_its_own_name():
+    done = subprocess.run([sys.executable, "-m", "analysis.gloss", "--help"], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("usage: python -m analysis.gloss") and "--resamples" in done.stdout
+
+
+def test_the_analyses_are_a_registry_with_did_you_mean():
+    assert ANALYSES.names() == ["accuracy", "adaptation", "gloss", "validation"]
+    assert ANALYSES.get("accuracy").__name__ == "analysis.accuracy_cost"
+    with pytest.raises(InputError, match="did you mean 'gloss'"):
+        ANALYSES.get("glos")
+
+
 def test_importing_analysis_has_no_side_effects():
     code = ("import sys, analysis.adaptation, analysis.gloss, analysis.validation, analysis.accuracy_cost, "
-            "analysis.cli; print(sorted(m for m in ('matplotlib', 'pandas', 'colour', 'scipy') if m in sys.modules))")
+            "analysis.cli, analysis.script; "
+            "print(sorted(m for m in ('matplotlib', 'pandas', 'colour', 'scipy') if m in sys.modules))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]"

@@ -9,6 +9,7 @@ import pytest
 from scipy.special import ndtr
 from synthetic import GlossTruth, write_gloss_sessions, write_paired_comparison_sessions
 
+from analysis import gloss
 from analysis.gloss import (
     GlossSettings,
     analyse_matching,
@@ -20,6 +21,7 @@ from analysis.gloss import (
 )
 from analysis.loader import load_trials
 from analysis.probit import bootstrap_probit, fit_probit
+from analysis.script import run_script
 from surfacedisplay.errors import InputError
 
 FAST = GlossSettings(n_resamples=400)
@@ -174,10 +176,9 @@ def test_wrong_answers_and_columns_are_one_line_errors(gloss_data, tmp_path):
 
 
 def test_script_and_subcommand(gloss_data, tmp_path, capsys):
-    from analysis.gloss import main as script
     from surfacedisplay.cli.main import main
 
-    assert script([str(gloss_data[0]), "-o", str(tmp_path / "g.png"), "--resamples", "50"]) == 0
+    assert run_script(gloss, [str(gloss_data[0]), "-o", str(tmp_path / "g.png"), "--resamples", "50"]) == 0
     numbers = json.loads((tmp_path / "g.json").read_text())
     assert numbers["design"] == "match" and len(numbers["pooled"]) == 5
     assert (tmp_path / "g.pdf").exists()
@@ -201,7 +202,8 @@ def test_the_gloss_scaling_tasks_columns(gloss_data):
     truth = {"10": 0.0, "30": 0.6, "50": 1.3, "70": 1.7, "90": 2.6}
     pairs = _paired_trials(truth, 6, 3, seed=9)
     other = [b if c == a else a for a, b, c in zip(pairs["extra.first"], pairs["extra.second"], pairs["value"])]
-    shaped = pairs.assign(**{"extra.chosen_gu": pairs["value"].astype(float), "extra.other_gu": [float(o) for o in other]})
+    shaped = pairs.assign(**{"extra.chosen_gu": pairs["value"].astype(float),
+                             "extra.other_gu": [float(o) for o in other]})
     shaped = shaped.drop(columns=["extra.first", "extra.second"]).assign(value=shaped["extra.chosen_gu"])
     shaped.attrs.update(pairs.attrs)
     assert detect_design(shaped, GlossSettings()) == "pairs"

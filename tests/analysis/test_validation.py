@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from analysis import validation
 from analysis.gloss_reproduction import (
     GLOSS_SAMPLES,
     GlossSample,
@@ -17,6 +18,7 @@ from analysis.gloss_reproduction import (
     gloss_reproduction,
     model_luminance,
 )
+from analysis.script import run_script
 from analysis.validation import plot_gloss_reproduction, read_report, table1_markdown, table1_rows
 from surfacedisplay.errors import InputError
 
@@ -61,14 +63,14 @@ def test_reports_are_recognised_and_table1_has_the_papers_rows(reports):
         assert row["paper_screen_mean"] is not None and row["paper_sim_max"] is not None
     if scr["results"]["A"]["n_out_of_gamut"]:
         inside = by_source[f"A ({scr['results']['A']['in_gamut']['n']} in gamut)"]
-        assert inside["sim_mean"] is None and inside["screen_max"] == pytest.approx(scr["results"]["A"]["in_gamut"]["max"])
+        assert inside["sim_mean"] is None
+        assert inside["screen_max"] == pytest.approx(scr["results"]["A"]["in_gamut"]["max"])
         assert inside["paper_screen_mean"] == 1.8
 
 
 def test_table1_files(reports, tmp_path):
-    from analysis.validation import main
 
-    assert main([str(reports[0]), str(reports[1]), "-o", str(tmp_path / "table1.md")]) == 0
+    assert run_script(validation, [str(reports[0]), str(reports[1]), "-o", str(tmp_path / "table1.md")]) == 0
     with open(tmp_path / "table1.csv", newline="") as handle:
         rows = list(csv.DictReader(handle))
     assert rows[0]["label"] == "D65 (24)" and float(rows[0]["sim_mean"]) > 0

@@ -1,0 +1,70 @@
+"""Every analysis module is also a script: ``python -m analysis.<module> DATA -o OUT``.
+
+An analysis module (:class:`AnalysisModule`) defines ``add_arguments(parser)``
+and ``run(args) -> int``; :func:`run_script` builds the script's parser from
+them and runs it with the command line's error handling, so the script and
+``surfacedisplay analyze NAME`` take the same options and print the same errors
+(one line, exit 2 for bad input).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from typing import Protocol
+
+from surfacedisplay.errors import SurfaceDisplayError
+
+
+class AnalysisModule(Protocol):
+    """What an analysis module provides (a module satisfies it by its functions)."""
+
+    __name__: str
+    __doc__: str | None
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        """Add the analysis' options."""
+
+    def run(self, args: argparse.Namespace) -> int:
+        """Run the analysis; the exit status."""
+
+
+def script_name(module: AnalysisModule) -> str:
+    """The dotted name ``python -m`` runs ``module`` by (``analysis.adaptation``, also when it is ``__main__``)."""
+    spec = getattr(module, "__spec__", None)
+    return spec.name if spec is not None else module.__name__
+
+
+def summary(module: AnalysisModule) -> str:
+    """The first line of the module's docstring."""
+    return (module.__doc__ or script_name(module)).splitlines()[0]
+
+
+def run_script(module: AnalysisModule, argv: Sequence[str] | None = None) -> int:
+    """Run one analysis as a script with the command line's error handling.
+
+    Parameters
+    ----------
+    module
+        The analysis module (``sys.modules[__name__]`` in its ``__main__`` block).
+    argv
+        Arguments (``sys.argv[1:]`` when None).
+
+    Returns
+    -------
+    int
+        Exit status: 0, or the error's exit code (2 for bad input).
+    """
+    prog = script_name(module)
+    parser = argparse.ArgumentParser(prog=f"python -m {prog}", description=summary(module))
+    module.add_arguments(parser)
+    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
+    try:
+        return int(module.run(args) or 0)
+    except SurfaceDisplayError as error:
+        if args.debug:
+            raise
+        print(f"{prog}: error: {' '.join(str(error).split())}", file=sys.stderr)
+        return error.exit_code
