@@ -57,7 +57,8 @@ PROTOCOLS = {
         stimulus: {generator: two_patches, parameters: {texels: [8, 8]}}
         procedures:
           - {type: quest_plus, name: quest, parameter: delta_rho_d, intensities: {start: 0.005, stop: 0.4, step: 0.005},
-             function: weibull, parameters: {threshold: {start: 0.01, stop: 0.4, step: 0.01}, slope: [1.5, 2.5, 3.5, 4.5],
+             function: weibull,
+             parameters: {threshold: {start: 0.01, stop: 0.4, step: 0.01}, slope: [1.5, 2.5, 3.5, 4.5],
              guess: 0.5, lapse: 0.02}, n_trials: 100}
         response: {keys: {"4": left, "6": right}}
         breaks: {between_blocks: false}
@@ -136,7 +137,7 @@ def commit_latency_ms(folder: Path, n: int = 200) -> float:
     db.execute("PRAGMA synchronous=FULL")
     db.execute("CREATE TABLE IF NOT EXISTS t (a INTEGER PRIMARY KEY, b TEXT)")
     times = []
-    for i in range(n):
+    for _ in range(n):
         start = time.perf_counter()
         db.execute("BEGIN IMMEDIATE")
         db.execute("INSERT INTO t (b) VALUES (?)", ("x" * 4096,))

@@ -112,7 +112,9 @@ def layout_positions(rows: int = 5, cols: int = 5, drop_corners: bool = True) ->
     -------
     list of (row, col)
     """
-    corners = {(0, 0), (0, cols - 1), (rows - 1, 0), (rows - 1, cols - 1)} if drop_corners and rows >= 3 and cols >= 3 else set()
+    corners: set[tuple[int, int]] = set()
+    if drop_corners and rows >= 3 and cols >= 3:
+        corners = {(0, 0), (0, cols - 1), (rows - 1, 0), (rows - 1, cols - 1)}
     return [(r, c) for r in range(rows) for c in range(cols) if (r, c) not in corners]
 
 
@@ -238,7 +240,8 @@ def patch_array(params: Mapping[str, Any]):
         relief = p.choice("relief", "canvas", RELIEF_KINDS)
         height = relief_height(relief, shape, texel_m, p.number("relief_mm", 0.3, minimum=0.0) / 1e3,
                                pitch_m=p.number("canvas_pitch_mm", 3.0, positive=True) / 1e3,
-                               strokes=p.integer("strokes", 40, minimum=1), seed=p.integer("texture_seed", 1, minimum=0))
+                               strokes=p.integer("strokes", 40, minimum=1),
+                               seed=p.integer("texture_seed", 1, minimum=0))
     basis = ChannelBasis.default(p.integer("channels", DEFAULT_CHANNELS, minimum=1))
     maps = MaterialMaps.from_spectra(size_m, SpectralMap.from_index(palette, index), basis,
                                      rho_s=p.number("rho_s", 0.0, minimum=0.0, maximum=1.0),

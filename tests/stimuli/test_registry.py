@@ -21,7 +21,8 @@ def test_unknown_name_suggests_the_closest():
 
 
 def test_a_second_generator_under_a_taken_name_is_refused():
-    with pytest.raises(InputError, match=r"'uniform_patch' is already registered \(stimuli.uniform_patch.uniform_patch\)"):
+    taken = r"'uniform_patch' is already registered \(stimuli.uniform_patch.uniform_patch\)"
+    with pytest.raises(InputError, match=taken):
         GENERATORS.register("uniform_patch", lambda params: params)
     with pytest.raises(InputError):
         GENERATORS.register("bad name")

@@ -153,7 +153,8 @@ def test_resume_refuses_changed_protocol_and_other_seed(project, tmp_path):
 
 
 def test_unmapped_keys_are_logged_and_timeouts_recorded(project, tmp_path):
-    text = project["constant"].read_text().replace('"7": abort}', '"7": abort}\n  timeout_s: 0.01\n  on_timeout: incorrect')
+    timeouts = '"7": abort}\n  timeout_s: 0.01\n  on_timeout: incorrect'
+    text = project["constant"].read_text().replace('"7": abort}', timeouts)
     project["constant"].write_text(text)
     protocol = Protocol.load(project["constant"])
     calls = {"n": 0}

@@ -56,7 +56,8 @@ def test_same_stimuli_and_posterior_as_questplus(questplus_class):
     for _ in range(40):
         x = ours.intensity
         assert theirs.next_stim == dict(intensity=x)
-        p = float(psychometric.FUNCTIONS.get("weibull_db")(x, threshold=true_threshold, slope=true_slope, guess=0.5, lapse=0.02))
+        weibull_db = psychometric.FUNCTIONS.get("weibull_db")
+        p = float(weibull_db(x, threshold=true_threshold, slope=true_slope, guess=0.5, lapse=0.02))
         correct = bool(rng.random() < p)
         ours.update(correct)
         theirs.update(stim=dict(intensity=x), outcome=dict(response="Correct" if correct else "Incorrect"))
@@ -65,7 +66,6 @@ def test_same_stimuli_and_posterior_as_questplus(questplus_class):
 
 
 def exact_posterior(intensities, answers, thresholds, slopes):
-    fn = psychometric.FUNCTIONS.get("logistic")
     log_post = np.zeros((thresholds.size, slopes.size))
     for i, t in enumerate(thresholds):
         for j, b in enumerate(slopes):

@@ -90,8 +90,8 @@ def test_state_round_trips_through_json():
     for index in range(6):
         context = TrialContext(index, "b", {"s": "x"})
         state = task.start(context, np.random.default_rng(index))
-        while not isinstance(step := task.respond(state, task.simulate(state, context, observer,
-                                                                        np.random.default_rng(99))), Done):
+        while not isinstance(task.respond(state, task.simulate(state, context, observer, np.random.default_rng(99))),
+                             Done):
             pass
     copy = NeutralPoint({})
     copy.load_state(json.loads(json.dumps(task.state_dict())))

@@ -81,7 +81,8 @@ def test_rating_maps_actions_to_values_and_observer_tracks_the_factor():
 def test_adjustment_moves_clamps_and_selects():
     cls = TASKS.get("adjustment")
     spec = ("axes:\n  - {parameter: u, start: 0.95, step: 0.1, min: 0.0, max: 1.0, increase: right, decrease: left}\n"
-            "  - {parameter: v, start_range: [0.2, 0.4], step: 0.05, min: 0.0, max: 1.0, increase: up, decrease: down}\n"
+            "  - {parameter: v, start_range: [0.2, 0.4], step: 0.05, min: 0.0, max: 1.0, increase: up,"
+            " decrease: down}\n"
             "select: select\n")
     task = cls(parameters(cls, spec))
     assert set(task.actions()) == {"right", "left", "up", "down", "select"}
