@@ -108,7 +108,7 @@ from analysis.adaptation_figure import plot
 from analysis.chromaticity import BOOTH_SOURCE_ILLUMINANTS, parse_chromaticity
 from analysis.figures import output_paths, write_report
 from analysis.loader import drop_missing, load_trials, numeric_column, resolve_column
-from analysis.script import run_script
+from analysis.script import add_session_data_arguments, run_script
 from analysis.stats import bootstrap_mean_2d, bootstrap_mean_ci, permutation_anova
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral import datasets
@@ -518,10 +518,7 @@ def format_report(result: AdaptationResult) -> str:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The script's options (shared with ``surfacedisplay analyze adaptation``)."""
-    parser.add_argument("data", metavar="DATA",
-                        help="data folder (sessions.sqlite or psychds/), Psych-DS folder or *_data.csv")
-    parser.add_argument("-o", "--output", required=True, metavar="FIG.png",
-                        help="figure path (PNG; PDF and JSON beside it)")
+    add_session_data_arguments(parser)
     parser.add_argument("--factors", default=",".join(DEFAULT_FACTORS),
                         help="design factor columns, surround first (default surround,rendering)")
     parser.add_argument("--subject-column", default="subject", help="subject column (default subject)")

@@ -63,15 +63,17 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from analysis.figures import new_figure, output_paths, save_figure, write_report
+from analysis.figures import FigureReport, new_figure, output_paths, save_figure, write_report
 from analysis.loader import drop_missing, load_trials, numeric_column, resolve_column
 from analysis.probit import bootstrap_probit
-from analysis.script import run_script
+from analysis.script import add_session_data_arguments, run_script
 from analysis.thurstone import thurstone_case_v
 from surfacedisplay.errors import InputError
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 _PREFIXES = ("", "stimulus.", "extra.")
 REFERENCE_CANDIDATES = tuple(p + n for n in ("reference_gu", "reference_gloss_gu", "reference_gloss", "reference")
@@ -401,11 +403,8 @@ def plot_matching(result: MatchingResult, out: str):
     axes.set_xlim(lo_x, hi_x)
     axes.set_ylim(lo_y, hi_y)
     axes.set_xlabel("physical gloss of the reference (gloss units)")
-    axes.set_ylabel("perceived gloss: matching test gloss, PSE (gloss units)")
-    axes.set_title("Perceived against physical gloss", fontsize=10)
-    axes.legend(fontsize=7, loc="upper left")
-    figure.tight_layout()
-    return save_figure(figure, out, [axes])
+    return _finish(figure, axes, out, "perceived gloss: matching test gloss, PSE (gloss units)",
+                   "Perceived against physical gloss")
 
 
 # -- paired comparisons -------------------------------------------------------------------------
@@ -538,8 +537,14 @@ def plot_pairs(result: PairsResult, out: str):
     else:
         axes.set_xticks(x, result.names, rotation=30, ha="right")
         axes.set_xlabel("stimulus")
-    axes.set_ylabel("perceived gloss (Thurstone scale, discriminal-difference SD)")
-    axes.set_title("Paired-comparison gloss scale", fontsize=10)
+    return _finish(figure, axes, out, "perceived gloss (Thurstone scale, discriminal-difference SD)",
+                   "Paired-comparison gloss scale")
+
+
+def _finish(figure: Figure, axes: Axes, out: str, ylabel: str, title: str) -> FigureReport:
+    """The y label, title and legend of a one-panel gloss figure; lay it out and save it."""
+    axes.set_ylabel(ylabel)
+    axes.set_title(title, fontsize=10)
     axes.legend(fontsize=7, loc="upper left")
     figure.tight_layout()
     return save_figure(figure, out, [axes])
@@ -569,10 +574,7 @@ def format_report(result) -> str:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The script's options (shared with ``surfacedisplay analyze gloss``)."""
-    parser.add_argument("data", metavar="DATA",
-                        help="data folder (sessions.sqlite or psychds/), Psych-DS folder or *_data.csv")
-    parser.add_argument("-o", "--output", required=True, metavar="FIG.png",
-                        help="figure path (PNG; PDF and JSON beside it)")
+    add_session_data_arguments(parser)
     parser.add_argument("--design", choices=("auto", "match", "pairs"), default="auto",
                         help="matching (PSEs) or paired comparisons (Thurstone); auto: from the columns")
     parser.add_argument("--subject-column", default="subject")

@@ -41,6 +41,18 @@ def summary(module: AnalysisModule) -> str:
     return (module.__doc__ or script_name(module)).splitlines()[0]
 
 
+def add_session_data_arguments(parser: argparse.ArgumentParser) -> None:
+    """``DATA`` and ``-o FIG.png``: the options every analysis of session data starts with.
+
+    ``DATA`` is what :func:`analysis.loader.load_trials` reads; ``-o`` is the
+    figure path that :func:`analysis.figures.output_paths` checks.
+    """
+    parser.add_argument("data", metavar="DATA",
+                        help="data folder (sessions.sqlite or psychds/), Psych-DS folder or *_data.csv")
+    parser.add_argument("-o", "--output", required=True, metavar="FIG.png",
+                        help="figure path (PNG; PDF and JSON beside it)")
+
+
 def run_script(module: AnalysisModule, argv: Sequence[str] | None = None) -> int:
     """Run one analysis as a script with the command line's error handling.
 
