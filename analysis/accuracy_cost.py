@@ -136,7 +136,9 @@ def _bench_row(row: Any, index: int, where: str) -> Measurement:
     if not isinstance(delta, dict) or "mean" not in delta or "p95" not in delta:
         raise InputError(f"{where}: rows[{index}].delta_e00 needs 'mean' and 'p95'")
     relative = row.get("time_relative_to_default")
-    knobs = row.get("knobs") if isinstance(row.get("knobs"), dict) else {"setting": row["setting"]}
+    knobs = row.get("knobs")
+    if not isinstance(knobs, dict):
+        knobs = {"setting": row["setting"]}
     return Measurement(
         tuple(sorted((k, _hashable(v)) for k, v in knobs.items())), str(row["scene"]),
         _number(delta["mean"], where, index, "delta_e00.mean"), _number(delta["p95"], where, index, "delta_e00.p95"),
@@ -176,7 +178,7 @@ def parse_records(data: Any, where: str = "bench JSON") -> list[Measurement]:
                                    _number(record["ms_per_frame"], where, index, "ms_per_frame", positive=True)))
     if not out:
         raise InputError(f"{where}: no records")
-    seen = {}
+    seen: dict[tuple[tuple[tuple[str, Any], ...], str], int] = {}
     for index, m in enumerate(out):
         key = (m.setting, m.scene)
         if key in seen:
@@ -225,10 +227,10 @@ def combine_scenes(points: Sequence[Measurement], how: str = "mean") -> list[Mea
     for setting, group in by_setting.items():
         if len({g.scene for g in group}) != len(scenes):
             continue
-        relative = [g.relative_time for g in group]
+        relative = [g.relative_time for g in group if g.relative_time is not None]
         out.append(Measurement(setting, COMBINED[how], reduce([g.mean for g in group]), reduce([g.p95 for g in group]),
                                reduce([g.ms_per_frame for g in group]),
-                               None if any(r is None for r in relative) else reduce(relative), group[0].name))
+                               reduce(relative) if len(relative) == len(group) else None, group[0].name))
     return out
 
 

@@ -224,10 +224,10 @@ def _chromaticity_columns(trials: pd.DataFrame, settings: AdaptationSettings) ->
     for name in UV_CANDIDATES:
         if name in trials.columns and trials[name].notna().any():
             return (*_pairs(trials, name), name)
-    u = next((n for n in U_CANDIDATES if n in trials.columns and trials[n].notna().any()), None)
-    v = next((n for n in V_CANDIDATES if n in trials.columns and trials[n].notna().any()), None)
-    if u and v:
-        return numeric_column(trials, u, "u'"), numeric_column(trials, v, "v'"), u
+    u_found = next((n for n in U_CANDIDATES if n in trials.columns and trials[n].notna().any()), None)
+    v_found = next((n for n in V_CANDIDATES if n in trials.columns and trials[n].notna().any()), None)
+    if u_found and v_found:
+        return numeric_column(trials, u_found, "u'"), numeric_column(trials, v_found, "v'"), u_found
     resolve_column(trials, "the chosen patch's u'v' (a [u', v'] column, or u' and v' columns)",
                    UV_CANDIDATES + U_CANDIDATES[:1] + V_CANDIDATES[:1])
     raise AssertionError("unreachable: resolve_column raises")  # pragma: no cover

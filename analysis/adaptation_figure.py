@@ -103,8 +103,8 @@ def plot(result: WhitePointResult, out: str, title: str | None = None):
         half = max(width, height) / 2.0
         centre = np.array([c["u_prime"], c["v_prime"]])
         cloud.append(np.stack([centre - half, centre + half]))
-    cloud = np.concatenate(cloud)
-    low, high = cloud.min(axis=0), cloud.max(axis=0)
+    cloud_uv = np.concatenate(cloud)
+    low, high = cloud_uv.min(axis=0), cloud_uv.max(axis=0)
     span = float(max(np.max(high - low), 0.01))
     centre = (low + high) / 2.0
     half = 0.5 * span * 1.25

@@ -103,12 +103,14 @@ def save_figure(figure, out: str | Path, data_axes: Sequence = ()) -> FigureRepo
     try:
         figure.canvas.draw()
         height_px = int(round(figure.get_size_inches()[1] * figure.dpi))
-        boxes, limits = [], []
+        boxes: list[tuple[int, int, int, int]] = []
+        limits: list[tuple[float, float, float, float]] = []
         for ax in data_axes:
             extent = ax.get_window_extent()
             boxes.append((int(round(height_px - extent.y1)), int(round(height_px - extent.y0)),
                           int(round(extent.x0)), int(round(extent.x1))))
-            limits.append((*map(float, ax.get_xlim()), *map(float, ax.get_ylim())))
+            (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+            limits.append((float(x0), float(x1), float(y0), float(y1)))
         legends = list(figure.legends) + [ax.get_legend() for ax in figure.axes if ax.get_legend() is not None]
         labels = [text.get_text() for legend in legends for text in legend.get_texts()]
         figure.savefig(png, dpi=figure.dpi)

@@ -55,6 +55,7 @@ and FIG.json and prints a report.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import sys
 from collections.abc import Sequence
@@ -489,10 +490,10 @@ def analyse_pairs(trials: pd.DataFrame, settings: GlossSettings = GlossSettings(
     """Thurstone scale with a bootstrap over subjects."""
     names, counts = paired_counts(trials, settings)
     subjects = sorted(counts)
-    total = sum(counts.values())
+    total = functools.reduce(np.add, counts.values())
     scale = thurstone_case_v(total)
     rng = np.random.default_rng(settings.seed)
-    samples = []
+    samples: list[np.ndarray] = []
     if len(subjects) >= 2:
         stack = np.stack([counts[s] for s in subjects])
         for _ in range(max(int(settings.n_resamples) // 4, 50)):
@@ -503,8 +504,8 @@ def analyse_pairs(trials: pd.DataFrame, settings: GlossSettings = GlossSettings(
                 continue
     tail = (1.0 - settings.confidence) / 2.0 * 100.0
     if samples:
-        samples = np.stack(samples)
-        low, high = np.percentile(samples, tail, axis=0), np.percentile(samples, 100 - tail, axis=0)
+        stacked = np.stack(samples)
+        low, high = np.percentile(stacked, tail, axis=0), np.percentile(stacked, 100 - tail, axis=0)
     else:
         low, high = scale.copy(), scale.copy()
     seen = total + total.T
@@ -600,6 +601,7 @@ def run(args: argparse.Namespace) -> int:
                              test_answer=args.test_answer, curve=args.curve, confidence=args.confidence,
                              n_resamples=args.resamples, seed=args.seed)
     trials = load_trials(args.data)
+    result: PairsResult | MatchingResult
     if detect_design(trials, settings) == "pairs":
         result = analyse_pairs(trials, settings)
         figure = plot_pairs(result, args.output)

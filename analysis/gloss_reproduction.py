@@ -305,7 +305,7 @@ def gloss_reproduction(samples: Sequence[GlossSample] = GLOSS_SAMPLES, angles_de
                 rendered, measured, clipped = [], [], []
                 for t in theta:
                     xyz = render(scene.with_(observer_m=gonio.detector_position_m(float(t))))
-                    passed = final_pass(xyz, float(t), 0.0, model, output_bits=10)
+                    passed = final_pass(xyz, np.asarray(float(t)), np.asarray(0.0), model, output_bits=10)
                     twin.set_view(float(t), 0.0)
                     twin.show(passed.codes[0, 0].astype(float) / 1023.0)
                     measured.append(float(instrument.measure_spectrum().xyz[1]))

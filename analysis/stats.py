@@ -327,9 +327,9 @@ def rm_anova(frame, dv: str, subject: str, factors: Sequence[str]) -> list[Anova
     cube, levels = _cube(frame, dv, subject, factors)
     if cube.shape[0] < 2:
         raise InputError("rm_anova: needs at least two subjects with every condition")
-    for f, values in zip(factors, levels):
+    for factor, values in zip(factors, levels):
         if len(values) < 2:
-            raise InputError(f"rm_anova: factor {f!r} has a single level ({values[0]!r}); nothing to test")
+            raise InputError(f"rm_anova: factor {factor!r} has a single level ({values[0]!r}); nothing to test")
     table = []
     for row in _effects_from_cube(cube, factors):
         f = _f_ratio(row)

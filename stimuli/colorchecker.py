@@ -34,7 +34,7 @@ from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis, datasets
 CHART_SIZE_MM = (279.4, 215.9)
 CHARTS = ("ColorChecker N Ohta", "BabelColor Average")
 
-SCHEMA = {
+SCHEMA: dict[str, Any] = {
     "type": "object",
     "properties": {
         "chart": {"type": "string", "enum": list(CHARTS), "description": "colour-science data set"},

@@ -49,7 +49,7 @@ from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
 #: Fresnel reflectance of a binder of n = 1.5 at 60° (the default ρ_s; see the module docstring).
 DEFAULT_RHO_S = 0.089
 
-SCHEMA = {
+SCHEMA: dict[str, Any] = {
     "type": "object",
     "properties": {
         "gloss_units": {"type": "array", "items": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 100.0},

@@ -19,7 +19,7 @@ from stimuli.registry import GENERATORS
 from surfacedisplay.render.surfaces import impasto as build
 from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
 
-SCHEMA = {
+SCHEMA: dict[str, Any] = {
     "type": "object",
     "properties": {
         "size_mm": {"type": "array", "items": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 2000.0},

@@ -24,7 +24,7 @@ from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
 from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis, delta_e00
 from surfacedisplay.spectral.metamers import metamer_pair as build_pair
 
-SCHEMA = {
+SCHEMA: dict[str, Any] = {
     "type": "object",
     "properties": {
         "base_reflectance": {"type": "number", "minimum": 0.05, "maximum": 0.9},

@@ -54,7 +54,7 @@ from surfacedisplay.spectral.chromaticity import illuminant_uv, uv_to_xyz, xyz_t
 
 _UV = {"type": "array", "items": {"type": "number", "minimum": 0.0, "maximum": 0.7}, "minItems": 2, "maxItems": 2}
 
-SCHEMA = {
+SCHEMA: dict[str, Any] = {
     "type": "object",
     "properties": {
         "illuminant": {"type": "string", "enum": ["A", "D50", "D65"],

@@ -51,7 +51,7 @@ from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
 PAPERS = {"matte_canvas": {"rho_s": 0.01, "alpha": 0.25, "relief": True},
           "glossy_smooth": {"rho_s": 0.06, "alpha": 0.03, "relief": False}}
 
-SCHEMA = {
+SCHEMA: dict[str, Any] = {
     "type": "object",
     "properties": {
         "image": {"type": "string", "maxLength": 4096, "description": "sRGB image file (default: a sample photograph)"},

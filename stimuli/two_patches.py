@@ -18,7 +18,7 @@ from stimuli.uniform_patch import uniform_patch
 from surfacedisplay.errors import InputError
 from surfacedisplay.materials.maps import MaterialMaps
 
-SCHEMA = {
+SCHEMA: dict[str, Any] = {
     "type": "object",
     "properties": {
         **_PATCH_SCHEMA["properties"],

@@ -18,7 +18,7 @@ _CHANNEL_VALUES = {
     ]
 }
 
-SCHEMA = {
+SCHEMA: dict[str, Any] = {
     "type": "object",
     "properties": {
         "size_mm": {"type": "array", "items": {"type": "number", "exclusiveMinimum": 0, "maximum": 2000},

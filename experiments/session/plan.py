@@ -169,14 +169,17 @@ class Engine:
     def _plan(self) -> PlannedTrial:
         block_index = self.order[self.position]
         block = self.protocol.design.blocks[block_index]
+        procedure: str | None = None
+        parameter: str | None = None
+        level: float | None = None
         if self._interleaved is not None:
             name = self._interleaved.select()
             spec, condition_index = self._instances[name]
             level = float(self._interleaved.procedures[name].intensity)
             procedure, parameter = name, spec.parameter
         else:
+            assert self._list is not None  # _enter_block made the block's trial list
             condition_index = self._list[self.trials_in_block]
-            procedure = parameter = level = None
         condition = block.conditions[condition_index]
         source = block.source
         for factor in self.protocol.design.factors:

@@ -40,7 +40,7 @@ from experiments.session.presenter import Presenter
 from experiments.session.progress import Progress
 from experiments.storage.db import SessionStore, utc_now
 from experiments.storage.psychds import export as export_psychds
-from experiments.tasks.base import Continue, Done, TrialContext
+from experiments.tasks.base import Continue, Done, Outcome, TrialContext
 from stimuli.registry import GENERATORS
 from surfacedisplay import __version__
 from surfacedisplay.errors import DeviceError, InputError
@@ -295,7 +295,7 @@ class _Runner:
         timeout_s = self.protocol.response.timeout_s
         waited_from = time.perf_counter()
         response = None
-        outcome = None
+        outcome: tuple[str, Outcome | None] | None = None
         while outcome is None:
             response = self.responder.poll(POLL_INTERVAL_S)
             if response is None:
@@ -354,11 +354,11 @@ class _Runner:
             "device": None if response is None else response.device, "steps": state.steps,
             "extra": {} if result is None else _jsonable(dict(result.fields)), "recorded_at": utc_now(),
         }
-        state = self.engine.to_dict()
+        saved = self.engine.to_dict()
         task_state = self.task.state_dict()
         if task_state is not None:
-            state["task"] = task_state
-        self.store.submit_trial(self.session_id, row, state)
+            saved["task"] = task_state
+        self.store.submit_trial(self.session_id, row, saved)
         self._unconfirmed = (planned.index, planned.block, action, rt_ms)
 
 

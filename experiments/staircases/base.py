@@ -13,8 +13,8 @@ from :meth:`Procedure.to_dict`.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
-from typing import Any, Protocol, runtime_checkable
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -36,18 +36,34 @@ class Procedure(Protocol):
     def intensity(self) -> Any:
         """The stimulus value for the next trial."""
 
-    def update(self, outcome: Any, intensity: Any | None = None) -> None:
-        """Take the outcome of the trial that showed :attr:`intensity`."""
+    def update(self, outcome: Any, intensity: Any | None = None) -> object:
+        """Take the outcome of the trial that showed :attr:`intensity` (callers ignore what it returns)."""
 
     def to_dict(self) -> dict[str, Any]:
         """The whole state as a JSON-able dict (with ``"kind"``)."""
 
 
+#: A seed of a procedure's generator: what :func:`numpy.random.default_rng` takes (an int, or a sequence of
+#: ints such as ``[session seed, purpose, block, ...]``).
+Seed = int | Sequence[int]
+
 #: ``from_dict(data) -> Procedure`` of every procedure class, by the ``"kind"`` its ``to_dict`` writes.
 PROCEDURE_KINDS: Registry[Callable[[Mapping[str, Any]], Procedure]] = Registry("procedure kind")
 
 
-def register_kind(kind: str) -> Callable[[type], type]:
+class ProcedureClass(Protocol):
+    """A procedure class as :func:`register_kind` sees it: the ``kind`` it writes and its ``from_dict``."""
+
+    kind: str
+
+    def from_dict(self, data: Mapping[str, Any]) -> Procedure:
+        """Rebuild an instance from its :meth:`Procedure.to_dict`."""
+
+
+ProcedureClassT = TypeVar("ProcedureClassT", bound=ProcedureClass)
+
+
+def register_kind(kind: str) -> Callable[[ProcedureClassT], ProcedureClassT]:
     """Class decorator: make ``cls.from_dict`` reachable from :func:`procedure_from_dict`.
 
     Parameters
@@ -61,7 +77,7 @@ def register_kind(kind: str) -> Callable[[type], type]:
         When another class is registered under ``kind``.
     """
 
-    def decorate(cls: type) -> type:
+    def decorate(cls: ProcedureClassT) -> ProcedureClassT:
         PROCEDURE_KINDS.register(kind, cls.from_dict, description=first_doc_line(cls))
         cls.kind = kind
         return cls

@@ -79,7 +79,8 @@ class PsychometricFit:
         return self.parameters[psychometric.FUNCTIONS.get(self.function).location]
 
 
-def _check_data(intensities: Sequence[float], responses: Sequence[object]) -> tuple[np.ndarray, np.ndarray]:
+def _check_data(intensities: Sequence[float] | np.ndarray,
+                responses: Sequence[object] | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     x = np.asarray(intensities, dtype=float)
     y = np.asarray([bool(r) for r in responses], dtype=float)
     if x.ndim != 1 or x.shape != y.shape or x.size < 2:
@@ -90,8 +91,8 @@ def _check_data(intensities: Sequence[float], responses: Sequence[object]) -> tu
 
 
 def fit_psychometric(
-    intensities: Sequence[float],
-    responses: Sequence[object],
+    intensities: Sequence[float] | np.ndarray,
+    responses: Sequence[object] | np.ndarray,
     function: str = "weibull",
     fixed: Mapping[str, float] | None = None,
     start: Mapping[str, float] | None = None,
@@ -193,7 +194,7 @@ def bootstrap_ci(
     x, y = _check_data(intensities, responses)
     best = fit_psychometric(x, y, function, fixed)
     rng = np.random.default_rng(seed)
-    samples = {name: [] for name in best.free}
+    samples: dict[str, list[float]] = {name: [] for name in best.free}
     start = {name: best.parameters[name] for name in best.free}
     for _ in range(int(n_boot)):
         index = rng.integers(0, x.size, x.size)

@@ -16,6 +16,7 @@ import numpy as np
 
 from experiments.staircases.base import (
     Procedure,
+    Seed,
     procedure_from_dict,
     register_kind,
     rng_from_state,
@@ -42,7 +43,7 @@ class Interleaved:
 
     kind = "interleaved"
 
-    def __init__(self, procedures: Mapping[str, Procedure], order: str = "random", seed: int | None = 0) -> None:
+    def __init__(self, procedures: Mapping[str, Procedure], order: str = "random", seed: Seed | None = 0) -> None:
         if order not in ORDERS:
             raise InputError(f"order: must be 'random' or 'sequential', got {order!r}")
         if not procedures:

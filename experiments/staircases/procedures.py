@@ -13,12 +13,12 @@ from typing import Any
 import numpy as np
 
 from experiments.staircases import QuestPlus, UpDown
-from experiments.staircases.base import Procedure
+from experiments.staircases.base import Procedure, Seed
 from surfacedisplay.errors import InputError
 from surfacedisplay.registry import Registry
 
 #: ``builder(settings, seed) -> Procedure`` by the ``type`` of a protocol's procedure.
-PROCEDURE_TYPES: Registry[Callable[[dict[str, Any], int], Procedure]] = Registry("procedure type")
+PROCEDURE_TYPES: Registry[Callable[[dict[str, Any], Seed], Procedure]] = Registry("procedure type")
 
 
 def grid(value: Any) -> list[float] | float:
@@ -37,21 +37,21 @@ def grid(value: Any) -> list[float] | float:
 
 
 @PROCEDURE_TYPES.register("updown")
-def _updown(settings: dict[str, Any], seed: int) -> Procedure:
+def _updown(settings: dict[str, Any], seed: Seed) -> Procedure:
     """Transformed up-down staircase (Levitt 1971): n-up/m-down."""
     settings.pop("threshold_reversals", None)
     return UpDown(**settings)
 
 
 @PROCEDURE_TYPES.register("weighted_updown")
-def _weighted_updown(settings: dict[str, Any], seed: int) -> Procedure:
+def _weighted_updown(settings: dict[str, Any], seed: Seed) -> Procedure:
     """Kaernbach's (1991) weighted up-down: 1-up/1-down with unequal steps."""
     settings.pop("threshold_reversals", None)
     return UpDown.weighted(**settings)
 
 
 @PROCEDURE_TYPES.register("quest_plus")
-def _quest_plus(settings: dict[str, Any], seed: int) -> Procedure:
+def _quest_plus(settings: dict[str, Any], seed: Seed) -> Procedure:
     """QUEST+ (Watson 2017) over a grid of psychometric-function parameters."""
     intensities = grid(settings.pop("intensities"))
     parameters = {k: grid(v) for k, v in settings.pop("parameters").items()}
@@ -59,7 +59,7 @@ def _quest_plus(settings: dict[str, Any], seed: int) -> Procedure:
                      parameters=parameters, seed=seed, **settings)
 
 
-def instantiate(spec: Any, seed: int) -> Procedure:
+def instantiate(spec: Any, seed: Seed) -> Procedure:
     """A fresh procedure for a :class:`~experiments.protocol.model.ProcedureSpec`.
 
     Parameters

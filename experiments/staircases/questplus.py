@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from experiments.staircases import psychometric
-from experiments.staircases.base import register_kind, rng_from_state, rng_to_state
+from experiments.staircases.base import Seed, register_kind, rng_from_state, rng_to_state
 from surfacedisplay.errors import InputError
 
 SELECTIONS = ("min_entropy", "min_n_entropy")
@@ -77,7 +77,7 @@ class QuestPlus:
         stim_selection: str = "min_entropy",
         n_best: int = 4,
         max_consecutive_reps: int = 2,
-        seed: int | None = 0,
+        seed: Seed | None = 0,
         n_trials: int = 32,
         estimate: str = "mean",
     ) -> None:

@@ -124,9 +124,9 @@ class UpDown:
         for name, value in (("n_up", n_up), ("n_down", n_down)):
             if int(value) != value or value < 1:
                 raise InputError(f"{name}: must be an integer >= 1, got {value!r}")
-        for name, value in (("n_trials", n_trials), ("n_reversals", n_reversals)):
-            if value is not None and (int(value) != value or value < 0):
-                raise InputError(f"{name}: must be an integer >= 0, got {value!r}")
+        for name, limit in (("n_trials", n_trials), ("n_reversals", n_reversals)):
+            if limit is not None and (int(limit) != limit or limit < 0):
+                raise InputError(f"{name}: must be an integer >= 0, got {limit!r}")
         start = float(start)
         if not math.isfinite(start):
             raise InputError(f"start: must be finite, got {start!r}")

@@ -236,7 +236,9 @@ class SessionStore:
         except sqlite3.IntegrityError:
             raise InputError(f"{self.path}: session {session_number} of subject {subject!r} in study {study!r} "
                              "exists already; it is never overwritten") from None
-        return int(cursor.lastrowid)
+        if cursor.lastrowid is None:
+            raise SurfaceDisplayError(f"{self.path}: the database gave the new session no id")
+        return cursor.lastrowid
 
     def set_status(self, session_id: int, status: str, devices: Mapping[str, Any] | None = None) -> None:
         """Mark a session running, aborted or finished (flushing pending events)."""
