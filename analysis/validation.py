@@ -45,7 +45,6 @@ from typing import Any
 import numpy as np
 
 from analysis.figures import new_figure, output_paths, save_figure, sidecar_path
-from analysis.gloss_reproduction import GLOSS_SAMPLES, gloss_reproduction
 from analysis.loader import read_json_report
 from analysis.script import run_script
 from surfacedisplay.display.calibration_io import read_calibration
@@ -314,10 +313,12 @@ def run(args: argparse.Namespace) -> int:
         text += [table1_markdown(rows), f"Table 1: {csv_path} and {md_path}"]
     gloss = reports.get("gloss_reproduction")
     if args.gloss and gloss is None:
-        samples = GLOSS_SAMPLES
+        from analysis import gloss_reproduction as reproduction  # noqa: PLC0415 - loaded when the command runs (lab, renderer)
+
+        samples = reproduction.GLOSS_SAMPLES
         if args.samples:
             wanted = [s.strip() for s in args.samples.split(",") if s.strip()]
-            known = {s.name: s for s in GLOSS_SAMPLES}
+            known = {s.name: s for s in samples}
             unknown = [w for w in wanted if w not in known]
             if unknown:
                 raise InputError(f"--samples: unknown sample {unknown[0]!r} (have: {', '.join(known)})")
@@ -325,7 +326,7 @@ def run(args: argparse.Namespace) -> int:
         model = None
         if args.calibration:
             model = read_calibration(args.calibration).model
-        gloss = gloss_reproduction(samples, model=model, seed=args.seed)
+        gloss = reproduction.gloss_reproduction(samples, model=model, seed=args.seed)
     if gloss is not None:
         figure = plot_gloss_reproduction(gloss, args.output)
         png, pdf = figure.png, figure.pdf
