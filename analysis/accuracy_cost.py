@@ -52,7 +52,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from analysis.figures import new_figure, output_paths, save_figure, sidecar_path
 from analysis.loader import read_json_report
+from analysis.script import run_script
 from surfacedisplay.errors import InputError
 
 REQUIRED = ("scene", "mean", "p95", "ms_per_frame")
@@ -134,7 +136,9 @@ def _bench_row(row: Any, index: int, where: str) -> Measurement:
     if not isinstance(delta, dict) or "mean" not in delta or "p95" not in delta:
         raise InputError(f"{where}: rows[{index}].delta_e00 needs 'mean' and 'p95'")
     relative = row.get("time_relative_to_default")
-    knobs = row.get("knobs") if isinstance(row.get("knobs"), dict) else {"setting": row["setting"]}
+    knobs = row.get("knobs")
+    if not isinstance(knobs, dict):
+        knobs = {"setting": row["setting"]}
     return Measurement(
         tuple(sorted((k, _hashable(v)) for k, v in knobs.items())), str(row["scene"]),
         _number(delta["mean"], where, index, "delta_e00.mean"), _number(delta["p95"], where, index, "delta_e00.p95"),
@@ -174,7 +178,7 @@ def parse_records(data: Any, where: str = "bench JSON") -> list[Measurement]:
                                    _number(record["ms_per_frame"], where, index, "ms_per_frame", positive=True)))
     if not out:
         raise InputError(f"{where}: no records")
-    seen = {}
+    seen: dict[tuple[tuple[tuple[str, Any], ...], str], int] = {}
     for index, m in enumerate(out):
         key = (m.setting, m.scene)
         if key in seen:
@@ -223,10 +227,10 @@ def combine_scenes(points: Sequence[Measurement], how: str = "mean") -> list[Mea
     for setting, group in by_setting.items():
         if len({g.scene for g in group}) != len(scenes):
             continue
-        relative = [g.relative_time for g in group]
+        relative = [g.relative_time for g in group if g.relative_time is not None]
         out.append(Measurement(setting, COMBINED[how], reduce([g.mean for g in group]), reduce([g.p95 for g in group]),
                                reduce([g.ms_per_frame for g in group]),
-                               None if any(r is None for r in relative) else reduce(relative), group[0].name))
+                               reduce(relative) if len(relative) == len(group) else None, group[0].name))
     return out
 
 
@@ -252,9 +256,7 @@ def plot(panels: dict[str, dict[str, list[Measurement]]], out: str | Path, metri
     analysis.figures.FigureReport
         One data axes per panel (time limits in ms, error limits in ΔE00).
     """
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
-
-    from analysis.figures import new_figure, save_figure
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
     n = len(panels)
     cols = min(3, n)
@@ -310,7 +312,8 @@ def fronts_markdown(panels: dict[str, dict[str, list[Measurement]]], metric: str
     """Each front as a Markdown table."""
     lines = [f"Pareto fronts (error: ΔE00 {metric}; time: {time}; fastest first)", ""]
     for scene, panel in panels.items():
-        lines += [f"**{scene}**", "", "| # | setting | ms/frame | × default | mean | p95 |", "|---|---|---|---|---|---|"]
+        lines += [f"**{scene}**", "", "| # | setting | ms/frame | × default | mean | p95 |",
+                  "|---|---|---|---|---|---|"]
         lines += [f"| {n} | {p.label} | {p.ms_per_frame:.3g} | "
                   f"{'—' if p.relative_time is None else format(p.relative_time, '.3f')} | {p.mean:.3f} | {p.p95:.3f} |"
                   for n, p in enumerate(panel["front"], start=1)]
@@ -332,7 +335,8 @@ def to_dict(panels: dict[str, dict[str, list[Measurement]]], metric: str, time: 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The script's options (shared with ``surfacedisplay analyze accuracy``)."""
     parser.add_argument("data", metavar="BENCH.json", help="output of 'surfacedisplay bench accuracy --json'")
-    parser.add_argument("-o", "--output", required=True, metavar="FIG.png", help="figure path (PDF, JSON, MD beside it)")
+    parser.add_argument("-o", "--output", required=True, metavar="FIG.png",
+                        help="figure path (PDF, JSON, MD beside it)")
     parser.add_argument("--metric", choices=METRICS, default="mean", help="error statistic of the front (default mean)")
     parser.add_argument("--time", choices=TIMES, default="ms",
                         help="time axis: ms per frame, or relative to the default setting (bench rows only)")
@@ -343,8 +347,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Read, find the fronts, plot, write, report."""
-    from analysis.figures import output_paths, sidecar_path
-
     output_paths(args.output)  # a bad -o fails before the work, not after
     path = Path(args.data)
     data = read_json_report(path)
@@ -366,12 +368,5 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m analysis.accuracy_cost BENCH.json -o FIG.png``."""
-    from analysis.cli import run_script
-
-    return run_script("analysis.accuracy_cost", __doc__.splitlines()[0], add_arguments, run, argv)
-
-
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(run_script(sys.modules[__name__]))

@@ -6,6 +6,8 @@ importing :mod:`analysis` never touches matplotlib's global state.
 
 from __future__ import annotations
 
+import json
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,10 +54,10 @@ def new_figure(width_in: float = 6.4, height_in: float = 4.8, **kwargs: Any):
     tuple
         ``(figure, axes)``; pass ``nrows``/``ncols`` for subplots.
     """
-    import matplotlib
+    import matplotlib  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
     matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
     return plt.subplots(figsize=(width_in, height_in), dpi=FIGURE_DPI, **kwargs)
 
@@ -95,18 +97,20 @@ def save_figure(figure, out: str | Path, data_axes: Sequence = ()) -> FigureRepo
     -------
     FigureReport
     """
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # noqa: PLC0415 - optional heavy dependency (matplotlib)
 
     png, pdf = output_paths(out)
     try:
         figure.canvas.draw()
         height_px = int(round(figure.get_size_inches()[1] * figure.dpi))
-        boxes, limits = [], []
+        boxes: list[tuple[int, int, int, int]] = []
+        limits: list[tuple[float, float, float, float]] = []
         for ax in data_axes:
             extent = ax.get_window_extent()
             boxes.append((int(round(height_px - extent.y1)), int(round(height_px - extent.y0)),
                           int(round(extent.x0)), int(round(extent.x1))))
-            limits.append((*map(float, ax.get_xlim()), *map(float, ax.get_ylim())))
+            (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+            limits.append((float(x0), float(x1), float(y0), float(y1)))
         legends = list(figure.legends) + [ax.get_legend() for ax in figure.axes if ax.get_legend() is not None]
         labels = [text.get_text() for legend in legends for text in legend.get_texts()]
         figure.savefig(png, dpi=figure.dpi)
@@ -142,9 +146,6 @@ def write_report(result: Any, figure: FigureReport, out: str | Path, *, as_json:
     box_key
         Name of the data-region box in the JSON (``"bounding_box_uv"``, ...).
     """
-    import json
-    import sys
-
     numbers = result.to_dict()
     numbers["figure"] = {"png": str(figure.png), "pdf": str(figure.pdf), box_key: list(figure.limits[0])}
     sidecar = sidecar_path(out, ".json")

@@ -43,14 +43,18 @@ from typing import Any
 import numpy as np
 
 from stimuli.colorimetry import channel_xyz
+from stimuli.maps import render_source_for, with_stimulus
 from stimuli.params import Params
+from stimuli.recovery import recover_palette
 from stimuli.registry import GENERATORS
-from stimuli.textures import RELIEF_KINDS
+from stimuli.textures import RELIEF_KINDS, relief_height
+from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
+from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
 from surfacedisplay.spectral.chromaticity import illuminant_uv, uv_to_xyz, xyz_to_uv
 
 _UV = {"type": "array", "items": {"type": "number", "minimum": 0.0, "maximum": 0.7}, "minItems": 2, "maxItems": 2}
 
-SCHEMA = {
+SCHEMA: dict[str, Any] = {
     "type": "object",
     "properties": {
         "illuminant": {"type": "string", "enum": ["A", "D50", "D65"],
@@ -108,7 +112,9 @@ def layout_positions(rows: int = 5, cols: int = 5, drop_corners: bool = True) ->
     -------
     list of (row, col)
     """
-    corners = {(0, 0), (0, cols - 1), (rows - 1, 0), (rows - 1, cols - 1)} if drop_corners and rows >= 3 and cols >= 3 else set()
+    corners: set[tuple[int, int]] = set()
+    if drop_corners and rows >= 3 and cols >= 3:
+        corners = {(0, 0), (0, cols - 1), (rows - 1, 0), (rows - 1, cols - 1)}
     return [(r, c) for r in range(rows) for c in range(cols) if (r, c) not in corners]
 
 
@@ -208,12 +214,6 @@ def patch_array(params: Mapping[str, Any]):
     stimuli.maps.StimulusMaps
         Channel maps with the spectra attached, rendered under ``illuminant``.
     """
-    from stimuli.maps import render_source_for, with_stimulus
-    from stimuli.recovery import recover_palette
-    from stimuli.textures import relief_height
-    from surfacedisplay.materials.maps import MaterialMaps, SpectralMap
-    from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
-
     p = Params("patch_array", params)
     illuminant = p.choice("illuminant", "A", ("A", "D50", "D65"))
     grid = p.array("grid", list(DEFAULT_GRID), shape=(2,)).astype(int)
@@ -240,7 +240,8 @@ def patch_array(params: Mapping[str, Any]):
         relief = p.choice("relief", "canvas", RELIEF_KINDS)
         height = relief_height(relief, shape, texel_m, p.number("relief_mm", 0.3, minimum=0.0) / 1e3,
                                pitch_m=p.number("canvas_pitch_mm", 3.0, positive=True) / 1e3,
-                               strokes=p.integer("strokes", 40, minimum=1), seed=p.integer("texture_seed", 1, minimum=0))
+                               strokes=p.integer("strokes", 40, minimum=1),
+                               seed=p.integer("texture_seed", 1, minimum=0))
     basis = ChannelBasis.default(p.integer("channels", DEFAULT_CHANNELS, minimum=1))
     maps = MaterialMaps.from_spectra(size_m, SpectralMap.from_index(palette, index), basis,
                                      rho_s=p.number("rho_s", 0.0, minimum=0.0, maximum=1.0),

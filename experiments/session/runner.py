@@ -25,6 +25,7 @@ by ``(seed, purpose, trial index)``.
 from __future__ import annotations
 
 import re
+import secrets
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,7 +39,10 @@ from experiments.session.plan import Engine, block_order
 from experiments.session.presenter import Presenter
 from experiments.session.progress import Progress
 from experiments.storage.db import SessionStore, utc_now
-from experiments.tasks.base import Continue, Done, TrialContext
+from experiments.storage.psychds import export as export_psychds
+from experiments.tasks.base import Continue, Done, Outcome, TrialContext
+from stimuli.registry import GENERATORS
+from surfacedisplay import __version__
 from surfacedisplay.errors import DeviceError, InputError
 
 MAX_STEPS_PER_TRIAL = 100_000
@@ -65,15 +69,7 @@ class Aborted(Exception):
 
 def draw_seed() -> int:
     """A fresh session seed (63 bits from the OS)."""
-    import secrets
-
     return secrets.randbits(63)
-
-
-def _software_version() -> str:
-    from surfacedisplay import __version__
-
-    return __version__
 
 
 def _choose_session(store: SessionStore, protocol: Protocol, subject: str, session: int | None,
@@ -168,7 +164,7 @@ def run_session(protocol: Protocol, *, subject: str, store: SessionStore, presen
         session_id = store.create_session(
             study=protocol.metadata.name, subject=subject, session_number=session_number,
             protocol_path=str(protocol.path), protocol_text=protocol.text, protocol_sha256=protocol.sha256,
-            protocol_version=protocol.metadata.version, software_version=_software_version(),
+            protocol_version=protocol.metadata.version, software_version=__version__,
             calibration_id=calibration_id, seed=seed, devices=devices, block_order=order,
             factors=[f.name for f in protocol.design.factors])
         engine = Engine(protocol, seed, order)
@@ -204,8 +200,6 @@ def run_session(protocol: Protocol, *, subject: str, store: SessionStore, presen
     progress.done()
     psychds_dir = None
     if export:
-        from experiments.storage.psychds import export as export_psychds
-
         psychds_dir = export_psychds(store.data_dir)
     return SessionResult(session_id, session_number, status, engine.trials_done, seed, store.data_dir,
                          psychds_dir, estimates)
@@ -216,8 +210,6 @@ class _Runner:
 
     def __init__(self, protocol: Protocol, engine: Engine, store: SessionStore, session_id: int,
                  presenter: Presenter, responder: ResponseSource, seed: int, progress: Progress) -> None:
-        from stimuli.registry import GENERATORS
-
         self.protocol = protocol
         self.engine = engine
         self.store = store
@@ -303,7 +295,7 @@ class _Runner:
         timeout_s = self.protocol.response.timeout_s
         waited_from = time.perf_counter()
         response = None
-        outcome = None
+        outcome: tuple[str, Outcome | None] | None = None
         while outcome is None:
             response = self.responder.poll(POLL_INTERVAL_S)
             if response is None:
@@ -362,11 +354,11 @@ class _Runner:
             "device": None if response is None else response.device, "steps": state.steps,
             "extra": {} if result is None else _jsonable(dict(result.fields)), "recorded_at": utc_now(),
         }
-        state = self.engine.to_dict()
+        saved = self.engine.to_dict()
         task_state = self.task.state_dict()
         if task_state is not None:
-            state["task"] = task_state
-        self.store.submit_trial(self.session_id, row, state)
+            saved["task"] = task_state
+        self.store.submit_trial(self.session_id, row, saved)
         self._unconfirmed = (planned.index, planned.block, action, rt_ms)
 
 

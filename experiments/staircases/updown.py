@@ -40,6 +40,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from experiments.staircases.base import register_kind
+from experiments.staircases.estimates import mean_of_last_reversals
 from surfacedisplay.errors import InputError
 
 STEP_TYPES = ("db", "log", "lin")
@@ -123,9 +124,9 @@ class UpDown:
         for name, value in (("n_up", n_up), ("n_down", n_down)):
             if int(value) != value or value < 1:
                 raise InputError(f"{name}: must be an integer >= 1, got {value!r}")
-        for name, value in (("n_trials", n_trials), ("n_reversals", n_reversals)):
-            if value is not None and (int(value) != value or value < 0):
-                raise InputError(f"{name}: must be an integer >= 0, got {value!r}")
+        for name, limit in (("n_trials", n_trials), ("n_reversals", n_reversals)):
+            if limit is not None and (int(limit) != limit or limit < 0):
+                raise InputError(f"{name}: must be an integer >= 0, got {limit!r}")
         start = float(start)
         if not math.isfinite(start):
             raise InputError(f"start: must be finite, got {start!r}")
@@ -312,8 +313,6 @@ class UpDown:
         InputError
             When there are no reversals to average.
         """
-        from experiments.staircases.estimates import mean_of_last_reversals
-
         return mean_of_last_reversals(
             self.reversal_intensities, last, geometric=self.step_type != "lin"
         )

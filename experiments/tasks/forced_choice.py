@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from experiments.staircases import psychometric
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from surfacedisplay.config.spec import Field, ListOf, Obj, Str
@@ -71,16 +72,12 @@ class ForcedChoice(Task):
         wrong = [c for i, c in enumerate(choices) if i != target]
         return wrong[int(rng.integers(len(wrong)))]
 
-    def outcome_columns(self) -> tuple[str, ...]:
-        return ("target",)
-
 
 def _p_correct(observer: Mapping[str, Any], context: TrialContext, n_choices: int) -> float:
     if "p_correct" in observer:
         return float(observer["p_correct"])
     if "function" not in observer:
         raise InputError("simulated observer: give 'p_correct' or a psychometric 'function' with 'parameters'")
-    from experiments.staircases import psychometric
 
     function = psychometric.FUNCTIONS.get(str(observer["function"]))
     params = {"guess": 1.0 / n_choices, "lapse": 0.0, **dict(observer.get("parameters", {}))}
