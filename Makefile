@@ -9,7 +9,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test venv clean
+.PHONY: demo test check venv clean
 
 $(STAMP): pyproject.toml requirements.lock tests/oracles.lock
 	$(PYTHON) -m venv $(VENV)
@@ -23,8 +23,14 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/surfacedisplay demo --out demo-out
 
-test: $(STAMP)
+# The checks first (import layers, lint, types), then the tests and the doctests.
+test: $(STAMP) check
 	$(BIN)/python -m pytest -q
+
+check: $(STAMP)
+	$(BIN)/lint-imports
+	$(BIN)/ruff check .
+	$(BIN)/mypy
 
 clean:
 	rm -rf $(VENV) demo-out

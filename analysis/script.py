@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 from typing import Protocol
 
-from surfacedisplay.errors import SurfaceDisplayError
+from surfacedisplay.errors import run_command
 
 
 class AnalysisModule(Protocol):
@@ -53,7 +53,7 @@ def add_session_data_arguments(parser: argparse.ArgumentParser) -> None:
                         help="figure path (PNG; PDF and JSON beside it)")
 
 
-def run_script(module: AnalysisModule, argv: Sequence[str] | None = None) -> int:
+def run_script(module: AnalysisModule, argv: Sequence[str] | None = None, *, prog: str | None = None) -> int:
     """Run one analysis as a script with the command line's error handling.
 
     Parameters
@@ -62,21 +62,21 @@ def run_script(module: AnalysisModule, argv: Sequence[str] | None = None) -> int
         The analysis module (``sys.modules[__name__]`` in its ``__main__`` block).
     argv
         Arguments (``sys.argv[1:]`` when None).
+    prog
+        Program name in usage and error lines (``python -m analysis.<module>`` when None).
 
     Returns
     -------
     int
         Exit status: 0, or the error's exit code (2 for bad input).
     """
-    prog = script_name(module)
-    parser = argparse.ArgumentParser(prog=f"python -m {prog}", description=summary(module))
-    module.add_arguments(parser)
-    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
-    args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
-    try:
-        return int(module.run(args) or 0)
-    except SurfaceDisplayError as error:
-        if args.debug:
-            raise
-        print(f"{prog}: error: {' '.join(str(error).split())}", file=sys.stderr)
-        return error.exit_code
+    name = script_name(module)
+
+    def build_parser() -> argparse.ArgumentParser:
+        parser = argparse.ArgumentParser(prog=prog or f"python -m {name}", description=summary(module))
+        module.add_arguments(parser)
+        parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+        parser.set_defaults(func=module.run)
+        return parser
+
+    return run_command(build_parser, list(sys.argv[1:] if argv is None else argv), program=prog or name)

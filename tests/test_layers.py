@@ -26,8 +26,9 @@ def _copy_tree(destination: Path) -> None:
 
 
 def _lint(tree: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([str(LINT_IMPORTS), "--no-cache"], cwd=tree, env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"},
-                          capture_output=True, text=True, timeout=300)
+    environment = {"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"}
+    return subprocess.run([str(LINT_IMPORTS), "--no-cache"], cwd=tree, env=environment, capture_output=True,
+                          text=True, timeout=300)
 
 
 @pytest.fixture(scope="module")

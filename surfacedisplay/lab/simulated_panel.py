@@ -24,9 +24,12 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import colour
 import numpy as np
+
+if TYPE_CHECKING:  # annotations only
+    pass
 
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral.radiometry import radiance_to_xyz
@@ -39,6 +42,8 @@ D65_XY = (0.3127, 0.3290)
 
 def _cmfs_on(wavelengths_nm: np.ndarray) -> np.ndarray:
     """CIE 1931 2° colour-matching functions sampled at ``wavelengths_nm`` (colour-science)."""
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
     cmfs = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
     return np.asarray(cmfs[np.asarray(wavelengths_nm, dtype=float)], dtype=float)
 
@@ -124,6 +129,8 @@ class SimulatedPanel:
         **settings
             Other fields of the class (gammas, toe, input_bits, ...).
         """
+        import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
         if not peak_cd_m2 > black_cd_m2 > 0:
             raise InputError("simulated panel: need peak > black > 0 cd/m²")
         try:
@@ -150,6 +157,8 @@ class SimulatedPanel:
         colour-science's interpolator of the tabulated spectra is taken as
         the continuous spectrum (its default for uniform data).
         """
+        import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
         wavelengths_nm = np.asarray(wavelengths_nm, dtype=float)
 
         def at(values: np.ndarray) -> np.ndarray:

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import colour
 import numpy as np
+
+if TYPE_CHECKING:  # annotations only
+    pass
 
 
 def preview_srgb(xyz: np.ndarray, white_y_cd_m2: float) -> np.ndarray:
@@ -23,6 +26,8 @@ def preview_srgb(xyz: np.ndarray, white_y_cd_m2: float) -> np.ndarray:
     numpy.ndarray
         (H, W, 3) uint8.
     """
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
     scale = 1.0 / white_y_cd_m2 if white_y_cd_m2 > 0 else 0.0
     rgb = colour.XYZ_to_sRGB(np.asarray(xyz, dtype=float) * scale)
     return np.round(np.clip(rgb, 0.0, 1.0) * 255.0).astype(np.uint8)

@@ -19,8 +19,12 @@ by it.
 
 from __future__ import annotations
 
-import colour
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:  # annotations only
+    pass
 
 from surfacedisplay.errors import InputError
 from surfacedisplay.spectral.colorimetry import illuminant_xyz
@@ -38,6 +42,8 @@ def xyz_to_uv(xyz: np.ndarray) -> np.ndarray:
     >>> xyz_to_uv(np.array([0.9505, 1.0, 1.089])).round(4).tolist()
     [0.1978, 0.4683]
     """
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
     return np.asarray(colour.xy_to_Luv_uv(colour.XYZ_to_xy(np.asarray(xyz, dtype=float))), dtype=float)
 
 
@@ -49,6 +55,8 @@ def uv_to_xyz(uv: np.ndarray, luminance_factor: np.ndarray | float) -> np.ndarra
     >>> uv_to_xyz(xyz_to_uv(np.array([0.9505, 1.0, 1.089])), 1.0).round(4).tolist()
     [0.9505, 1.0, 1.089]
     """
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
     uv = np.asarray(uv, dtype=float)
     xy = np.asarray(colour.Luv_uv_to_xy(uv), dtype=float)
     y = np.broadcast_to(np.asarray(luminance_factor, dtype=float), uv.shape[:-1])

@@ -12,8 +12,12 @@ a stated reference white.
 
 from __future__ import annotations
 
-import colour
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:  # annotations only
+    pass
 
 from surfacedisplay.spectral.datasets import cmfs
 from surfacedisplay.spectral.grid import K_M_LM_PER_W, WAVELENGTH_STEP_NM, as_spectrum
@@ -66,6 +70,8 @@ def xyz_to_lab(xyz: np.ndarray, white_xyz: np.ndarray) -> np.ndarray:
     numpy.ndarray
         (..., 3) L*, a*, b*.
     """
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
     xyz = np.asarray(xyz, dtype=float)
     white = np.broadcast_to(np.asarray(white_xyz, dtype=float), xyz.shape)
     white_y = white[..., 1:2]
@@ -88,6 +94,8 @@ def delta_e00(xyz_test: np.ndarray, xyz_reference: np.ndarray, white_xyz: np.nda
     numpy.ndarray
         (...) ΔE00 (colour-science ``delta_E(method="CIE 2000")``).
     """
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
     return colour.delta_E(
         xyz_to_lab(xyz_test, white_xyz), xyz_to_lab(xyz_reference, white_xyz), method="CIE 2000"
     )

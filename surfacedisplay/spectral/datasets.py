@@ -32,12 +32,12 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from functools import cache, lru_cache
+from typing import TYPE_CHECKING
 
-import colour
 import numpy as np
-from colour.characterisation import read_training_data_rawtoaces_v1
-from colour.quality.cfi2017 import load_TCS_CIE2017
-from colour.quality.datasets import SDS_TCS, SDS_VS
+
+if TYPE_CHECKING:  # annotations only
+    import colour
 
 from surfacedisplay.config.suggest import did_you_mean
 from surfacedisplay.errors import InputError
@@ -51,25 +51,31 @@ def _from_sds(sds: Mapping[str, colour.SpectralDistribution]) -> tuple[tuple[str
 
 
 def _ces99() -> tuple[tuple[str, ...], np.ndarray]:
+    from colour.quality.cfi2017 import load_TCS_CIE2017  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
     msds = load_TCS_CIE2017(spectral_shape())
     return tuple(str(label) for label in msds.labels), as_spectrum(msds, name="CIE 2017 CES 99")
 
 
 def _rawtoaces190() -> tuple[tuple[str, ...], np.ndarray]:
+    from colour.characterisation import read_training_data_rawtoaces_v1  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
     msds = read_training_data_rawtoaces_v1()
     return tuple(str(label) for label in msds.labels), as_spectrum(msds, name="rawtoaces 190")
 
 
 def _tcs() -> tuple[tuple[str, ...], np.ndarray]:
+    from colour.quality.datasets import SDS_TCS  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
     return _from_sds(SDS_TCS["CIE 1995"])
 
 
 def _vs() -> tuple[tuple[str, ...], np.ndarray]:
+    from colour.quality.datasets import SDS_VS  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
     return _from_sds(SDS_VS["NIST CQS 9.0"])
 
 
 def _colourchecker(name: str) -> Callable[[], tuple[tuple[str, ...], np.ndarray]]:
     def load() -> tuple[tuple[str, ...], np.ndarray]:
+        import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
         return _from_sds(colour.SDS_COLOURCHECKERS[name])
 
     return load
@@ -118,6 +124,8 @@ def reflectances(name: str) -> tuple[tuple[str, ...], np.ndarray]:
 
 def illuminant_names() -> tuple[str, ...]:
     """Names accepted by :func:`illuminant`."""
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
     return tuple(colour.SDS_ILLUMINANTS) + tuple(
         name for name in colour.SDS_LIGHT_SOURCES if name not in colour.SDS_ILLUMINANTS
     )
@@ -125,6 +133,7 @@ def illuminant_names() -> tuple[str, ...]:
 
 @cache
 def _illuminant_cached(name: str) -> np.ndarray:
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
     if name in colour.SDS_ILLUMINANTS:
         sd = colour.SDS_ILLUMINANTS[name]
     elif name in colour.SDS_LIGHT_SOURCES:
@@ -155,6 +164,7 @@ def illuminant(name: str) -> np.ndarray:
 
 @lru_cache(maxsize=1)
 def _cmfs_cached() -> np.ndarray:
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
     cmfs = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"].copy().align(spectral_shape())
     values = np.asarray(cmfs.values, dtype=float)
     values.setflags(write=False)

@@ -44,12 +44,13 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import colour
 import numpy as np
+
+if TYPE_CHECKING:  # annotations only
+    pass
 from numpy.typing import ArrayLike
-from scipy.optimize import lsq_linear, nnls
 from tqdm import tqdm
 
 from surfacedisplay.errors import InputError
@@ -123,6 +124,7 @@ def bump_basis(n_knots: int) -> np.ndarray:
 
 
 def _delta_e(xyz: np.ndarray, lab_true: np.ndarray, white: np.ndarray) -> np.ndarray:
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
     return colour.delta_E(xyz_to_lab(xyz, white), lab_true, method="CIE 2000")
 
 
@@ -203,6 +205,8 @@ class _Problem:
         target = self.target * self.row_weight[..., None]
         a = weighted.reshape(-1, design.shape[-1])
         y = target.ravel()
+        from scipy.optimize import lsq_linear, nnls  # noqa: PLC0415 - heavy: scipy.optimize (~1 s to import); only a fit needs it
+
         if non_negative:
             return nnls(a, y, maxiter=50 * a.shape[1])[0]
         if lower is not None:
@@ -250,6 +254,8 @@ class _Problem:
         spacing = 280.0 / max(C, 2)
         centres = np.linspace(410.0, 690.0, C) + rng.uniform(-0.25, 0.25, C) * spacing
         targets = np.exp(-0.5 * ((WAVELENGTHS[None, :] - centres[:, None]) / (0.6 * spacing)) ** 2)
+        from scipy.optimize import nnls  # noqa: PLC0415 - heavy: scipy.optimize (~1 s to import); only a fit needs it
+
         a = np.stack([nnls(self.B, target)[0] for target in targets])
         a /= (a @ self.B.T).sum(axis=1)[:, None]
         return a, a.copy(), self.solve_matrix(a, a)

@@ -10,10 +10,12 @@ spectra are refused with :class:`~surfacedisplay.errors.InputError`.
 from __future__ import annotations
 
 import warnings
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import colour
 import numpy as np
+
+if TYPE_CHECKING:  # annotations only
+    import colour
 
 from surfacedisplay.errors import InputError
 
@@ -38,6 +40,8 @@ def spectral_shape() -> colour.SpectralShape:
     colour.SpectralShape
         380--780 nm, 5 nm.
     """
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
     return colour.SpectralShape(WAVELENGTH_START_NM, WAVELENGTH_END_NM, WAVELENGTH_STEP_NM)
 
 
@@ -81,6 +85,8 @@ def as_spectrum(values: Any, wavelengths: Any = None, *, name: str = "spectrum")
         For empty, NaN/Inf or negative input, mismatched lengths, or an
         unsorted wavelength axis.
     """
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
     if isinstance(values, colour.MultiSpectralDistributions):
         aligned_msds = values.copy().align(spectral_shape(), extrapolator_kwargs={"method": "Constant"})
         return _clip_interpolation(_check_values(np.asarray(values.values, float), name), aligned_msds.values.T)
@@ -153,6 +159,7 @@ class GridResampler:
     """
 
     def __init__(self, wavelengths: Any, *, name: str = "spectrum") -> None:
+        import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
         grid = np.asarray(wavelengths, dtype=float)
         if grid.ndim != 1 or grid.size < 2 or np.any(np.diff(grid) <= 0) or not np.all(np.isfinite(grid)):
             raise InputError(f"{name}: wavelengths must be finite and strictly increasing")

@@ -11,15 +11,19 @@ keeps colour-science from extrapolating the spectrum to 360–830 nm.
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
-import colour
 import numpy as np
+
+if TYPE_CHECKING:  # annotations only
+    import colour
 
 from surfacedisplay.errors import InputError
 
 
 @lru_cache(maxsize=8)
 def _cmfs_for(start_nm: float, end_nm: float) -> tuple[colour.SpectralShape, colour.MultiSpectralDistributions]:
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
     shape = colour.SpectralShape(start_nm, end_nm, 1.0)
     return shape, colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"].copy().align(shape)
 
@@ -39,6 +43,8 @@ def radiance_to_xyz(wavelengths_nm: np.ndarray, radiance: np.ndarray) -> np.ndar
     numpy.ndarray
         (3,) or (N, 3).
     """
+    import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
+
     wavelengths_nm = np.asarray(wavelengths_nm, dtype=float)
     radiance = np.asarray(radiance, dtype=float)
     if wavelengths_nm.ndim != 1 or wavelengths_nm.size < 2 or radiance.shape[-1] != wavelengths_nm.size:

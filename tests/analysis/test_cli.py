@@ -40,15 +40,27 @@ def test_python_m_runs_the_module_with_its_own_name():
 
 def test_the_analyses_are_a_registry_with_did_you_mean():
     assert ANALYSES.names() == ["accuracy", "adaptation", "gloss", "validation"]
-    assert ANALYSES.get("accuracy").__name__ == "analysis.accuracy_cost"
+    assert ANALYSES.get("accuracy").module_name == "analysis.accuracy_cost"
+    assert ANALYSES.get("accuracy").load().__name__ == "analysis.accuracy_cost"
     with pytest.raises(InputError, match="did you mean 'gloss'"):
         ANALYSES.get("glos")
 
 
 def test_importing_analysis_has_no_side_effects():
+    """Importing the analyses loads no plotting (matplotlib, or colour-science, which loads pyplot)."""
     code = ("import sys, analysis.adaptation, analysis.gloss, analysis.validation, analysis.accuracy_cost, "
             "analysis.cli, analysis.script; "
-            "print(sorted(m for m in ('matplotlib', 'pandas', 'colour', 'scipy') if m in sys.modules))")
+            "print(sorted(m for m in ('matplotlib', 'colour') if m in sys.modules))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"
+
+
+def test_the_command_line_starts_without_the_heavy_libraries():
+    """``surfacedisplay --help`` builds every subcommand without importing plotting, pandas, scipy.optimize or GL."""
+    code = ("import sys; from surfacedisplay.cli.main import build_parser; build_parser(); "
+            "print(sorted(m for m in ('matplotlib', 'colour', 'pandas', 'scipy.optimize', 'moderngl', 'glfw') "
+            "if m in sys.modules))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]"

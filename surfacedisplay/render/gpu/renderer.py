@@ -237,8 +237,13 @@ class GpuRenderer:
 
     Examples
     --------
-    >>> with GpuRenderer() as gpu:                      # doctest: +SKIP
+    Render a shipped scene headless (EGL) to absolute XYZ, one pixel per texel:
+
+    >>> from surfacedisplay.render.scene import Scene
+    >>> with GpuRenderer() as gpu:
     ...     xyz = gpu.render(Scene.from_yaml("gloss_sweep"))
+    >>> xyz.shape, xyz.dtype.name, bool(np.isfinite(xyz).all() and xyz[..., 1].max() > 0)
+    ((40, 60, 3), 'float32', True)
     """
 
     def __init__(
