@@ -13,7 +13,7 @@ from experiments.responses.base import ResponseSource
 from experiments.responses.devices import open_device
 from experiments.responses.simulated import SimulatedResponder, task_observer
 from experiments.session.hardware import load_hardware
-from experiments.session.presenter import PRESENTERS, Presenter, SimulatedPresenter
+from experiments.session.presenter import PRESENTERS, Presenter, PresenterContext, SimulatedPresenter
 from experiments.session.progress import Progress
 from experiments.session.runner import SessionResult, draw_seed, run_session
 from experiments.storage import SessionStore
@@ -67,7 +67,7 @@ def build_devices(protocol: Protocol, args: argparse.Namespace) -> tuple[Present
         policy = task_observer(protocol.task(), protocol.response.keys, observer, seed, rt_s)
         return SimulatedPresenter(), SimulatedResponder(policy, rt_s), None
     hardware = load_hardware(args.hardware)
-    presenter = PRESENTERS.get(hardware.presenter_kind)(hardware.presenter_settings)
+    presenter = PRESENTERS.get(hardware.presenter_kind)(PresenterContext(settings=hardware.presenter_settings))
     try:
         device = dict(hardware.response)
         kind = device.pop("device")

@@ -117,7 +117,7 @@ def run_demo(out: str | Path, *, subjects: int = 3, renderer: str = "auto", prot
                 policy = task_observer(protocol.task(), protocol.response.keys, observer_parameters, subject_seed,
                                        rt_s)
                 responder = KeypadObserver(policy)
-                frames_before = presenter.frames
+                frames_before = presenter.frames_shown
                 t0 = time.perf_counter()
                 try:
                     result = run_session(protocol, subject=subject, store=store, presenter=presenter,
@@ -130,10 +130,10 @@ def run_demo(out: str | Path, *, subjects: int = 3, renderer: str = "auto", prot
                 blocks = [protocol.design.blocks[i].name for i in row.block_order]
                 sessions.append({"subject": subject, "seed": subject_seed, "status": result.status,
                                  "trials": result.trials, "key_presses": responder.presses,
-                                 "frames": presenter.frames - frames_before, "block_order": blocks,
+                                 "frames": presenter.frames_shown - frames_before, "block_order": blocks,
                                  "seconds": round(time.perf_counter() - t0, 1)})
                 say(f"{subject}: {result.status}, {result.trials} trials, {responder.presses} key presses, "
-                    f"{presenter.frames - frames_before} frames rendered, {sessions[-1]['seconds']} s; "
+                    f"{presenter.frames_shown - frames_before} frames rendered, {sessions[-1]['seconds']} s; "
                     f"blocks {' > '.join(blocks)}")
     finally:
         presenter.close()

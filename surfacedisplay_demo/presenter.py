@@ -32,11 +32,13 @@ core's vocabulary (:data:`surfacedisplay.lighting.booth.BOOTH_SOURCE_NAMES`):
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
+from experiments.session.presenter import FrameCounts, Screen
 from surfacedisplay.display.final_pass import FinalPassResult, final_pass, predicted_flare_xyz, view_angles
 from surfacedisplay.display.model import DisplayModel
 from surfacedisplay.errors import DeviceError, InputError
@@ -50,6 +52,8 @@ from surfacedisplay.render.gpu.final import flare_lights
 from surfacedisplay.render.preview import preview_srgb
 from surfacedisplay.render.scene import Scene
 from surfacedisplay.spectral import ChannelBasis
+
+T = TypeVar("T")
 
 RENDERERS = ("auto", "gpu", "reference")
 
@@ -92,11 +96,11 @@ class SurfaceDisplayPresenter:
         self._bases: dict[int, ChannelBasis] = {6: ChannelBasis.default(6)}
         self.source = "off"
         self.sources: list[str] = []
-        self.frames = 0
+        self.frames_shown = 0
         self.render_s: list[float] = []
         self.out_of_gamut: list[float] = []
         self.flare_deficit: list[float] = []
-        self.messages: list[str] = []
+        self.screens: list[Screen] = []
         self.gpu: GpuRenderer | None = None
         self.renderer_name = "reference"
         self.fallback_reason: str | None = None
@@ -131,18 +135,29 @@ class SurfaceDisplayPresenter:
         if self._prepared is None or self._prepared[0] != id(stimulus):
             self.prepare(stimulus)
         self._prepared = None
-        self.frames += 1
+        self.frames_shown += 1
         return time.perf_counter_ns()
 
-    def message(self, text: str) -> int:
-        """Text screens are not rendered; the time of the call is the swap time."""
-        self.messages.append(text)
-        return time.perf_counter_ns()
+    def host(self, work: Callable[[], T]) -> T:
+        """Headless: run the session here."""
+        return work()
 
-    def clear(self) -> int:
-        """Blank the screen."""
+    def screen(self, screen: Screen) -> int:
+        """Screens between trials are not rendered headless; the time of the call is the flip time."""
+        self.screens.append(screen)
         self._prepared = None
         return time.perf_counter_ns()
+
+    def wait(self, seconds: float) -> None:
+        """Simulated time: an adaptation period takes none."""
+
+    def frames(self) -> FrameCounts:
+        """Stimulus frames rendered and shown (headless: nothing is dropped)."""
+        return FrameCounts(shown=self.frames_shown)
+
+    def observe(self) -> None:
+        """The simulated observers judge the stimulus parameters here (no frame is read back)."""
+        return None
 
     def window(self) -> Any:
         """Headless: no window."""
@@ -229,7 +244,7 @@ class SurfaceDisplayPresenter:
     def statistics(self) -> dict[str, Any]:
         """Frames shown, median render time, mean out-of-gamut and flare-deficit fractions."""
         times = np.asarray(self.render_s) if self.render_s else np.zeros(1)
-        return {"renderer": self.renderer_name, "frames": self.frames, "rendered": len(self.render_s),
+        return {"renderer": self.renderer_name, "frames": self.frames_shown, "rendered": len(self.render_s),
                 "median_render_ms": round(1e3 * float(np.median(times)), 2),
                 "max_render_ms": round(1e3 * float(np.max(times)), 2),
                 "out_of_gamut_fraction": round(float(np.mean(self.out_of_gamut)) if self.out_of_gamut else 0.0, 4),

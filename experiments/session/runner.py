@@ -36,7 +36,7 @@ import numpy as np
 from experiments.protocol.protocol import Protocol
 from experiments.responses.base import Query, ResponseSource
 from experiments.session.plan import Engine, block_order
-from experiments.session.presenter import Presenter
+from experiments.session.presenter import Presenter, Screen
 from experiments.session.progress import Progress
 from experiments.storage.db import SessionStore, utc_now
 from experiments.storage.psychds import export as export_psychds
@@ -232,7 +232,7 @@ class _Runner:
     def prompt(self, kind: str, text: str) -> None:
         """Show text and wait for any key (``abort`` aborts)."""
         self.committed()
-        swap = self.presenter.message(text)
+        swap = self.presenter.screen(Screen(kind, text))
         self.progress.note(text)
         self.store.event(kind, {"text": text[:200]}, t_ns=swap)
         self.responder.arm(swap, Query(kind))

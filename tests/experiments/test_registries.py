@@ -7,7 +7,7 @@ import pytest
 from experiments.protocol import json_schema
 from experiments.protocol.vocabulary import DEVICE_KEYS
 from experiments.responses.devices import RESPONSE_DEVICES, open_device
-from experiments.session.presenter import PRESENTERS, SimulatedPresenter
+from experiments.session.presenter import PRESENTERS, PresenterContext, SimulatedPresenter
 from experiments.staircases import procedure_from_dict
 from experiments.staircases.base import PROCEDURE_KINDS
 from experiments.staircases.procedures import PROCEDURE_TYPES
@@ -20,7 +20,7 @@ from surfacedisplay.errors import DeviceError, InputError
 def test_the_simulated_presenter_is_built_in_and_plugins_come_through_the_entry_point_group():
     assert PRESENTERS.entry_point_group == "surfacedisplay.presenters"
     assert "simulated" in PRESENTERS
-    assert isinstance(PRESENTERS.get("simulated")({}), SimulatedPresenter)
+    assert isinstance(PRESENTERS.get("simulated")(PresenterContext()), SimulatedPresenter)
     with pytest.raises(InputError, match=r"^unknown presenter kind 'simulatd' \(did you mean 'simulated'\?\); known: "):
         PRESENTERS.get("simulatd")
 
