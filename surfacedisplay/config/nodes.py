@@ -212,6 +212,11 @@ ConfigLoader.yaml_implicit_resolvers = {
 }
 ConfigLoader.add_implicit_resolver(
     "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
+#: YAML 1.2 (core schema) floats that YAML 1.1 reads as strings: an exponent without a point or without a
+#: sign, ``1e8``, ``1.5e3``, ``2E-3``.
+ConfigLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+.0123456789"))
 
 
 class JsonLoader(ConfigLoader):

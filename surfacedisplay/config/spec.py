@@ -115,13 +115,20 @@ class Num(Spec):
 
     def __init__(self, minimum: float | None = None, maximum: float | None = None, *,
                  exclusive_minimum: float | None = None, exclusive_maximum: float | None = None,
-                 integer: bool = False, description: str = "") -> None:
+                 integer: bool = False, description: str = "", quantity: str = "", unit: str = "") -> None:
         self.minimum = minimum
         self.maximum = maximum
         self.exclusive_minimum = exclusive_minimum
         self.exclusive_maximum = exclusive_maximum
         self.integer = integer
         self.description = description
+        self.quantity = quantity
+        self.unit = unit
+
+    def _range_error(self, where: Where, message: str) -> ConfigError:
+        """A range error that names the quantity and its unit (``(diffuse reflectance, unitless)``)."""
+        named = ", ".join(part for part in (self.quantity, self.unit) if part)
+        return where.error(f"{message} ({named})" if named else message)
 
     def check(self, where: Where) -> float | int:
         expected = "an integer" if self.integer else "a number"
@@ -138,13 +145,13 @@ class Num(Spec):
         else:
             value = float(value)
         if self.minimum is not None and value < self.minimum:
-            raise where.error(f"{value!r} is below the minimum {self.minimum!r}")
+            raise self._range_error(where, f"{value!r} is below the minimum {self.minimum!r}")
         if self.maximum is not None and value > self.maximum:
-            raise where.error(f"{value!r} is above the maximum {self.maximum!r}")
+            raise self._range_error(where, f"{value!r} is above the maximum {self.maximum!r}")
         if self.exclusive_minimum is not None and value <= self.exclusive_minimum:
-            raise where.error(f"{value!r} must be greater than {self.exclusive_minimum!r}")
+            raise self._range_error(where, f"{value!r} must be greater than {self.exclusive_minimum!r}")
         if self.exclusive_maximum is not None and value >= self.exclusive_maximum:
-            raise where.error(f"{value!r} must be less than {self.exclusive_maximum!r}")
+            raise self._range_error(where, f"{value!r} must be less than {self.exclusive_maximum!r}")
         bounded = (self.minimum is not None or self.exclusive_minimum is not None) and (
             self.maximum is not None or self.exclusive_maximum is not None)
         if abs(value) > MAX_ABS_NUMBER and not bounded:
@@ -161,9 +168,10 @@ class Num(Spec):
         return self._with_description(schema)
 
 
-def Int(minimum: int | None = None, maximum: int | None = None, description: str = "") -> Num:
+def Int(minimum: int | None = None, maximum: int | None = None, description: str = "", *, quantity: str = "",
+        unit: str = "") -> Num:
     """A whole number within bounds."""
-    return Num(minimum, maximum, integer=True, description=description)
+    return Num(minimum, maximum, integer=True, description=description, quantity=quantity, unit=unit)
 
 
 class Level(Spec):
@@ -264,26 +272,34 @@ class Vector(Spec):
         How many numbers.
     integer
         Whole numbers only (``2.0`` is read as ``2``).
-    minimum
-        Smallest value of each number.
+    minimum, maximum
+        Smallest and largest value of each number (``maximum_abs``: of its magnitude).
     description
         What it is, with its unit.
     """
 
     def __init__(self, length: int, *, integer: bool = False, minimum: float | None = None,
-                 description: str = "") -> None:
+                 maximum: float | None = None, maximum_abs: float | None = None, description: str = "") -> None:
         self.length = length
         self.integer = integer
         self.minimum = minimum
+        self.maximum = maximum
+        self.maximum_abs = maximum_abs
         self.description = description
 
     @property
     def noun(self) -> str:
-        """What the items are, in words (``positive integers``, ``finite numbers``)."""
+        """What the items are, in words (``positive integers``, ``finite numbers <= 4096``)."""
         if self.integer:
-            return "positive integers" if self.minimum == 1 else (
+            noun = "positive integers" if self.minimum == 1 else (
                 "integers" if self.minimum is None else f"integers >= {self.minimum:g}")
-        return "finite numbers" if self.minimum is None else f"finite numbers >= {self.minimum:g}"
+        else:
+            noun = "finite numbers" if self.minimum is None else f"finite numbers >= {self.minimum:g}"
+        if self.maximum is not None:
+            noun += f" <= {self.maximum:g}"
+        if self.maximum_abs is not None:
+            noun += f" of magnitude <= {self.maximum_abs:g}"
+        return noun
 
     def check(self, where: Where) -> list[float | int]:
         kind = kind_of(where.node)
@@ -298,6 +314,9 @@ class Vector(Spec):
             value = scalar_value(child) if kind_of(node) == "scalar" else f"<{kind_of(node)}>"
             values.append(value)
             good = good and _is_number_within(value, self.integer, self.minimum)
+            if good and isinstance(value, (int, float)):
+                good = (self.maximum is None or value <= self.maximum) and (
+                    self.maximum_abs is None or abs(value) <= self.maximum_abs)
         if not good:
             shown = values if len(nodes) <= self.length else values[: self.length] + ["..."]
             raise where.error(f"{expected}, got {shown!r}")
@@ -307,6 +326,11 @@ class Vector(Spec):
         item: dict[str, Any] = {"type": "integer" if self.integer else "number"}
         if self.minimum is not None:
             item["minimum"] = self.minimum
+        if self.maximum is not None:
+            item["maximum"] = self.maximum
+        if self.maximum_abs is not None:
+            item["minimum"] = max(item.get("minimum", -self.maximum_abs), -self.maximum_abs)
+            item["maximum"] = min(item.get("maximum", self.maximum_abs), self.maximum_abs)
         return self._with_description({"type": "array", "items": item, "minItems": self.length,
                                        "maxItems": self.length})
 

@@ -44,6 +44,7 @@ imports it.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -74,12 +75,39 @@ from surfacedisplay.geometry import DisplayPose
 from surfacedisplay.lighting import LightBooth
 from surfacedisplay.lighting.booth import DEFAULT_IMAGE_SHAPE
 from surfacedisplay.materials import MaterialMaps
+from surfacedisplay.registry import Registry
 from surfacedisplay.render import surfaces
+from surfacedisplay.render.budget import check_budget, estimate_render_bytes
 from surfacedisplay.render.settings import SPECULAR_MODES, RenderSettings
 from surfacedisplay.spectral import DEFAULT_CHANNELS, ChannelBasis
 
 #: The limits of a scene file (bytes, nodes, depth).
 SCENE_LIMITS = YAML_LIMITS
+
+#: Largest surface side, texels, and largest surface, texels (a 2048 x 2048 map; the live display's
+#: 1600 x 1200 fits).
+MAX_SURFACE_SIDE = 8192
+MAX_SURFACE_TEXELS = 2048 * 2048
+#: Largest light-image side, texels, and largest light image, texels.
+MAX_LIGHT_IMAGE_SIDE = 2048
+MAX_LIGHT_IMAGE_TEXELS = 1024 * 1024
+#: Most brush strokes of an impasto surface (each stroke is drawn over the whole map).
+MAX_STROKES = 1000
+#: Most gloss samples of a gloss_samples surface.
+MAX_GLOSS_SAMPLES = 64
+#: Largest physical size of a surface side, and largest offset, millimetres (a 2 m display).
+MAX_SIZE_MM = 2000.0
+#: Largest distance of a point of the scene (pivot, offsets, eye) from the booth origin, metres.
+MAX_DISTANCE_M = 10.0
+#: Largest relief of an impasto surface, millimetres.
+MAX_RELIEF_MM = 50.0
+#: Ward α above which the model is not a gloss lobe any more (α = 1 is already a very rough surface).
+MAX_ALPHA = 1.0
+#: Largest render settings (the GPU renderer's limits for lights and samples; 5° sectors).
+MAX_MEDIAN_CUT_LIGHTS = 512
+MAX_FIS_SAMPLES = 1024
+MAX_HORIZON_SECTORS = 72
+MAX_CHUNK_PIXELS = 1_000_000
 
 #: Defaults of the optional fields (the units are in the field names).
 DEFAULT_SOURCE = "D65"
@@ -98,18 +126,43 @@ def _section(spec: Obj) -> ByKind:
     return ByKind(spec.description, mapping=spec, null=Choice([None]))
 
 
+def _count(maximum: int, what: str, quantity: str) -> Num:
+    return Int(1, maximum, description=f"{what} (count, at most {maximum})", quantity=quantity, unit="count")
+
+
+def _reflectance(quantity: str, default: float) -> Num:
+    return Num(0.0, 1.0, description=f"{quantity} (unitless, 0..1; default {default:g})", quantity=quantity,
+               unit="unitless")
+
+
+def _alpha(default: float | None = None) -> Num:
+    shown = "" if default is None else f"; default {default:g}"
+    return Num(exclusive_minimum=0.0, maximum=MAX_ALPHA,
+               description=f"Ward roughness α (unitless, (0, {MAX_ALPHA:g}]{shown})", quantity="Ward roughness α",
+               unit="unitless")
+
+
 RENDER = Obj(
     {
-        "channels": Field(Int(description=f"reflectance channels of the default basis (default {DEFAULT_CHANNELS})")),
-        "median_cut_lights": Field(Int(1, description="n of the median cut (lights)")),
-        "fis_samples": Field(Int(1, description="importance samples per pixel for narrow lobes")),
-        "lod_bias": Field(Num(description="mip-level bias of filtered importance sampling (levels)")),
-        "horizon_sectors": Field(Int(1, description="azimuth sectors of the horizon maps")),
+        "channels": Field(Int(1, 64, description="reflectance channels of the default basis (default "
+                                                 f"{DEFAULT_CHANNELS})")),
+        "median_cut_lights": Field(_count(MAX_MEDIAN_CUT_LIGHTS, "n of the median cut", "median-cut lights")),
+        "fis_samples": Field(_count(MAX_FIS_SAMPLES, "importance samples per pixel for narrow lobes",
+                                    "importance samples")),
+        "lod_bias": Field(Num(-16.0, 16.0, description="mip-level bias of filtered importance sampling (levels)",
+                              quantity="mip-level bias", unit="levels")),
+        "horizon_sectors": Field(_count(MAX_HORIZON_SECTORS, "azimuth sectors of the horizon maps",
+                                        "horizon sectors")),
         "shadows": Field(Bool("horizon-map shadows when the surface has relief")),
         "specular": Field(Str(enum=SPECULAR_MODES, description="specular estimator")),
-        "fis_alpha_min": Field(Num(description="Ward alpha at or below which the hybrid uses FIS alone (1)")),
-        "fis_alpha_max": Field(Num(description="Ward alpha at or above which the hybrid uses median cut alone (1)")),
-        "chunk_pixels": Field(Int(1, description="pixels the reference renderer processes at once")),
+        "fis_alpha_min": Field(Num(0.0, MAX_ALPHA, description="Ward alpha at or below which the hybrid uses FIS "
+                                                                "alone (unitless)",
+                                   quantity="Ward roughness α", unit="unitless")),
+        "fis_alpha_max": Field(Num(0.0, 10.0, description="Ward alpha at or above which the hybrid uses median cut "
+                                                           "alone (unitless)",
+                                   quantity="Ward roughness α", unit="unitless")),
+        "chunk_pixels": Field(_count(MAX_CHUNK_PIXELS, "pixels the reference renderer processes at once",
+                                     "pixels per chunk")),
     },
     description="render settings (surfacedisplay.render.settings.RenderSettings) and the basis",
 )
@@ -118,16 +171,19 @@ CAPTURED = Obj(
     {
         "path": Field(Str(max_length=4096, description=".npy or .npz luminance image, relative to the scene file"),
                       required=True),
-        "cd_m2_per_unit": Field(Num(description="calibration of the stored values (cd/m² per unit; default 1)")),
+        "cd_m2_per_unit": Field(Num(exclusive_minimum=0.0, maximum=1e9,
+                                    description="calibration of the stored values (cd/m² per unit; default 1)",
+                                    quantity="luminance per stored unit", unit="cd/m²")),
     },
     description="a captured HDR light image replacing (or adding) a booth source",
 )
 
 BOOTH = Obj(
     {
-        "image_shape": Field(Vector(2, integer=True, minimum=1,
+        "image_shape": Field(Vector(2, integer=True, minimum=1, maximum=MAX_LIGHT_IMAGE_SIDE,
                                     description=f"rows, columns of the light images (texels; default "
-                                                f"{list(DEFAULT_IMAGE_SHAPE)})")),
+                                                f"{list(DEFAULT_IMAGE_SHAPE)}; at most {MAX_LIGHT_IMAGE_TEXELS} "
+                                                "texels)")),
         "captured": Field(ByKind("captured light images by source name", mapping=MapOf(CAPTURED),
                                  null=Choice([None]))),
     },
@@ -136,51 +192,108 @@ BOOTH = Obj(
 
 DISPLAY = Obj(
     {
-        "pitch_deg": Field(Num(description=f"display pitch (degrees; default {DEFAULT_PITCH_DEG:g})")),
-        "roll_deg": Field(Num(description=f"display roll (degrees; default {DEFAULT_ROLL_DEG:g})")),
-        "gravity": Field(Vector(3, description="gravity in the display frame, instead of pitch_deg (any unit)")),
-        "pivot_m": Field(Vector(3, description="pivot of the display, world (metres; default "
-                                               f"{list(DEFAULT_PIVOT_M)})")),
-        "screen_offset_m": Field(Vector(3, description="screen centre from the pivot, display frame (metres; default "
-                                                       f"{list(DEFAULT_SCREEN_OFFSET_M)})")),
+        "pitch_deg": Field(Num(-180.0, 180.0, description=f"display pitch (degrees; default {DEFAULT_PITCH_DEG:g})",
+                               quantity="display pitch", unit="degrees")),
+        "roll_deg": Field(Num(-180.0, 180.0, description=f"display roll (degrees; default {DEFAULT_ROLL_DEG:g})",
+                              quantity="display roll", unit="degrees")),
+        "gravity": Field(Vector(3, maximum_abs=1e6,
+                                description="gravity in the display frame, instead of pitch_deg (any unit)")),
+        "pivot_m": Field(Vector(3, maximum_abs=MAX_DISTANCE_M,
+                                description=f"pivot of the display, world (metres; default {list(DEFAULT_PIVOT_M)})")),
+        "screen_offset_m": Field(Vector(3, maximum_abs=MAX_DISTANCE_M,
+                                        description="screen centre from the pivot, display frame (metres; default "
+                                                    f"{list(DEFAULT_SCREEN_OFFSET_M)})")),
     },
     description="the display pose",
 )
 
 _SURFACE_COMMON = {
-    "pixels": Field(Vector(2, integer=True, minimum=1,
-                           description=f"width, height (texels; default {list(DEFAULT_PIXELS)})")),
-    "size_mm": Field(Vector(2, description=f"width, height (millimetres; default {list(DEFAULT_SIZE_MM)})")),
-    "offset_mm": Field(Vector(2, description="surface centre from the screen centre, (s, t) (millimetres; default "
-                                             f"{list(DEFAULT_OFFSET_MM)})")),
+    "pixels": Field(Vector(2, integer=True, minimum=1, maximum=MAX_SURFACE_SIDE,
+                           description=f"width, height (texels; default {list(DEFAULT_PIXELS)}; at most "
+                                       f"{MAX_SURFACE_TEXELS} texels)")),
+    "size_mm": Field(Vector(2, minimum=1e-3, maximum=MAX_SIZE_MM,
+                            description=f"width, height (millimetres; default {list(DEFAULT_SIZE_MM)})")),
+    "offset_mm": Field(Vector(2, maximum_abs=MAX_SIZE_MM,
+                              description="surface centre from the screen centre, (s, t) (millimetres; default "
+                                          f"{list(DEFAULT_OFFSET_MM)})")),
+    "allow_unphysical": Field(Bool("accept ρ_d + ρ_s > 1, a surface reflecting more light than it receives "
+                                   "(default false)")),
 }
 
-SURFACE = Tagged(
-    {
-        "colorchecker": Obj({**_SURFACE_COMMON,
-                             "chart": Field(Str(max_length=200, description="colour-science chart name"))},
-                            description="a matte ColorChecker"),
-        "gloss_samples": Obj({**_SURFACE_COMMON,
-                              "alphas": Field(ListOf(Num(), min_items=1, description="Ward alpha of each sample (1)")),
-                              "rho_d": Field(Num(description="diffuse reflectance (1; default 0.1)")),
-                              "rho_s": Field(Num(description="specular reflectance (1; default 0.05)"))},
-                             description="flat grey gloss samples"),
-        "impasto": Obj({**_SURFACE_COMMON,
-                        "strokes": Field(Num(description="brush strokes (count, truncated to a whole number; "
-                                                         "default 14)")),
-                        "relief_mm": Field(Num(description="stroke relief (millimetres; default 0.8)")),
-                        "seed": Field(Num(description="random seed (truncated to a whole number; default 7)")),
-                        "paint_set": Field(Str(max_length=200, description="colour-science reflectance set"))},
-                       description="brush-stroke relief with varying paint and gloss"),
-        "uniform": Obj({**_SURFACE_COMMON,
-                        "reflectance": Field(Num(description="diffuse reflectance (1; default 0.5)")),
-                        "rho_s": Field(Num(description="specular reflectance (1; default 0)")),
-                        "alpha": Field(Num(description="Ward alpha (1; default 0.1)"))},
-                       description="one flat material"),
-    },
-    tag="kind",
-    description="the surface shown on the display",
+COLORCHECKER_SURFACE = Obj(
+    {**_SURFACE_COMMON, "chart": Field(Str(max_length=200, description="colour-science chart name"))},
+    description="a matte ColorChecker",
 )
+GLOSS_SAMPLES_SURFACE = Obj(
+    {
+        **_SURFACE_COMMON,
+        "alphas": Field(ListOf(_alpha(), min_items=1, max_items=MAX_GLOSS_SAMPLES,
+                               description="Ward alpha of each sample (unitless)")),
+        "rho_d": Field(_reflectance("diffuse reflectance ρ_d", 0.1)),
+        "rho_s": Field(_reflectance("specular reflectance ρ_s", 0.05)),
+    },
+    description="flat grey gloss samples",
+)
+IMPASTO_SURFACE = Obj(
+    {
+        **_SURFACE_COMMON,
+        "strokes": Field(Num(0, MAX_STROKES, description="brush strokes (count, truncated to a whole number; "
+                                                          "default 14)", quantity="brush strokes", unit="count")),
+        "relief_mm": Field(Num(0.0, MAX_RELIEF_MM, description="stroke relief (millimetres; default 0.8)",
+                               quantity="stroke relief", unit="mm")),
+        "seed": Field(Num(0, 2**63 - 1, description="random seed (truncated to a whole number; default 7)")),
+        "paint_set": Field(Str(max_length=200, description="colour-science reflectance set")),
+    },
+    description="brush-stroke relief with varying paint and gloss",
+)
+UNIFORM_SURFACE = Obj(
+    {
+        **_SURFACE_COMMON,
+        "reflectance": Field(_reflectance("diffuse reflectance ρ_d", 0.5)),
+        "rho_s": Field(_reflectance("specular reflectance ρ_s", 0.0)),
+        "alpha": Field(_alpha(0.1)),
+    },
+    description="one flat material",
+)
+
+SurfaceBuilder = Callable[[dict[str, Any], ChannelBasis, tuple[int, int], tuple[float, float]], MaterialMaps]
+
+#: The surface kinds a scene file may name (``surface.kind``): their schema and builder
+#: ``(section, basis, (W, H) texels, (width, height) metres) -> MaterialMaps``.
+SURFACE_KINDS: Registry[SurfaceBuilder] = Registry("surface kind")
+
+
+@SURFACE_KINDS.register("colorchecker", schema=COLORCHECKER_SURFACE, description=COLORCHECKER_SURFACE.description)
+def _colorchecker(surface: dict[str, Any], basis: ChannelBasis, pixels: tuple[int, int],
+                  size_m: tuple[float, float]) -> MaterialMaps:
+    return surfaces.colorchecker(basis, pixels, size_m, chart=surface.get("chart", "ColorChecker N Ohta"))
+
+
+@SURFACE_KINDS.register("gloss_samples", schema=GLOSS_SAMPLES_SURFACE,
+                        description=GLOSS_SAMPLES_SURFACE.description)
+def _gloss_samples(surface: dict[str, Any], basis: ChannelBasis, pixels: tuple[int, int],
+                   size_m: tuple[float, float]) -> MaterialMaps:
+    return surfaces.gloss_samples(basis, tuple(surface.get("alphas", surfaces.GLOSS_ALPHAS)), pixels, size_m,
+                                  rho_d=surface.get("rho_d", 0.1), rho_s=surface.get("rho_s", 0.05))
+
+
+@SURFACE_KINDS.register("impasto", schema=IMPASTO_SURFACE, description=IMPASTO_SURFACE.description)
+def _impasto(surface: dict[str, Any], basis: ChannelBasis, pixels: tuple[int, int],
+             size_m: tuple[float, float]) -> MaterialMaps:
+    return surfaces.impasto(basis, pixels, size_m, strokes=int(surface.get("strokes", 14)),
+                            relief_m=surface.get("relief_mm", 0.8) / 1000.0, seed=int(surface.get("seed", 7)),
+                            paint_set=surface.get("paint_set", "CIE 2017 CES 99"))
+
+
+@SURFACE_KINDS.register("uniform", schema=UNIFORM_SURFACE, description=UNIFORM_SURFACE.description)
+def _uniform(surface: dict[str, Any], basis: ChannelBasis, pixels: tuple[int, int],
+             size_m: tuple[float, float]) -> MaterialMaps:
+    return surfaces.uniform(basis, surface.get("reflectance", 0.5), pixels, size_m,
+                            rho_s=surface.get("rho_s", 0.0), alpha=surface.get("alpha", 0.1))
+
+
+SURFACE = Tagged({entry.name: entry.meta["schema"] for entry in SURFACE_KINDS.entries()}, tag="kind",
+                 description="the surface shown on the display")
 
 #: The schema of a scene file.
 SCENE = Obj(
@@ -189,7 +302,9 @@ SCENE = Obj(
         "source": Field(Str(max_length=200, description=f"active booth source (default {DEFAULT_SOURCE})")),
         "booth": Field(_section(BOOTH)),
         "display": Field(_section(DISPLAY)),
-        "observer_m": Field(Vector(3, description=f"eye position, world (metres; default {list(DEFAULT_OBSERVER_M)})")),
+        "observer_m": Field(Vector(3, maximum_abs=MAX_DISTANCE_M,
+                                   description=f"eye position, world (metres; default {list(DEFAULT_OBSERVER_M)}; in "
+                                               "front of the screen)")),
         "surface": Field(SURFACE, required=True),
         "render": Field(_section(RENDER)),
     },
@@ -328,8 +443,13 @@ def build_scene(document: Document, source: str | None = None) -> SceneParts:
 
     pose = _pose(document, data.get("display") or {})
     observer = np.array(data.get("observer_m", DEFAULT_OBSERVER_M), dtype=float)
+    _check_observer(document, pose, observer)
     surface = data["surface"]
-    maps = _surface(document, surface, basis)
+    pixels_given = surface.get("pixels", DEFAULT_PIXELS)
+    pixels = (int(pixels_given[0]), int(pixels_given[1]))
+    _check_surface(document, surface, pixels)
+    _check_budget(document, surface, booth, basis, settings, pixels)
+    maps = _surface(document, surface, basis, pixels)
     offset_m = tuple(np.array(surface.get("offset_mm", DEFAULT_OFFSET_MM), dtype=float) / 1000.0)
     return SceneParts(
         booth=booth,
@@ -353,6 +473,9 @@ def _basis(document: Document, channels: int) -> ChannelBasis:
 
 def _booth(document: Document, section: dict[str, Any], folder: Path) -> LightBooth:
     shape = section.get("image_shape", DEFAULT_IMAGE_SHAPE)
+    if int(shape[0]) * int(shape[1]) > MAX_LIGHT_IMAGE_TEXELS:
+        raise document.error(("booth", "image_shape"), f"{shape[0]} x {shape[1]} texels is more than the "
+                                                       f"{MAX_LIGHT_IMAGE_TEXELS} a light image may have")
     booth = LightBooth.default(image_shape=(int(shape[0]), int(shape[1])))
     for name, entry in (section.get("captured") or {}).items():
         image_path = Path(entry["path"])
@@ -379,23 +502,59 @@ def _pose(document: Document, display: dict[str, Any]) -> DisplayPose:
         raise document.error(("display", "gravity"), str(error)) from None
 
 
-def _surface(document: Document, surface: dict[str, Any], basis: ChannelBasis) -> MaterialMaps:
-    pixels = surface.get("pixels", DEFAULT_PIXELS)
-    pixels_t = (int(pixels[0]), int(pixels[1]))
-    size_m = tuple(np.array(surface.get("size_mm", DEFAULT_SIZE_MM), dtype=float) / 1000.0)
-    kind = surface["kind"]
+#: Diffuse and specular reflectance fields of each surface kind, and their defaults (the energy check).
+_REFLECTANCES = {"gloss_samples": (("rho_d", 0.1), ("rho_s", 0.05)),
+                 "uniform": (("reflectance", 0.5), ("rho_s", 0.0))}
+
+
+def _check_surface(document: Document, surface: dict[str, Any], pixels: tuple[int, int]) -> None:
+    """Sizes within the documented maxima and energy conservation, before anything is built."""
+    if pixels[0] * pixels[1] > MAX_SURFACE_TEXELS:
+        raise document.error(("surface", "pixels"), f"{pixels[0]} x {pixels[1]} texels is more than the "
+                                                    f"{MAX_SURFACE_TEXELS} a surface may have")
+    fields = _REFLECTANCES.get(surface["kind"])
+    if fields is None or surface.get("allow_unphysical", False):
+        return
+    (diffuse, diffuse_default), (specular, specular_default) = fields
+    rho_d, rho_s = surface.get(diffuse, diffuse_default), surface.get(specular, specular_default)
+    if rho_d + rho_s > 1.0 + 1e-12:
+        at = ("surface", specular) if specular in surface else ("surface", diffuse)
+        raise document.error(at, f"{diffuse} + {specular} = {rho_d + rho_s:g}: the surface would reflect more light "
+                                 "than it receives (ρ_d + ρ_s <= 1; set allow_unphysical: true to render it anyway)")
+
+
+def _check_budget(document: Document, surface: dict[str, Any], booth: LightBooth, basis: ChannelBasis,
+                  settings: RenderSettings, pixels: tuple[int, int]) -> None:
+    """The memory the scene and its reference render will need, against the budget, before the maps are built."""
+    relief = surface["kind"] == "impasto" and settings.shadows
+    light_texels = max(int(np.prod(source.luminance_cd_m2.shape)) for source in booth.sources.values())
+    needed = estimate_render_bytes(
+        pixels[0] * pixels[1], basis.channels, light_texels,
+        horizon_sectors=settings.horizon_sectors if relief else 0,
+        median_cut_lights=settings.median_cut_lights, fis_samples=settings.fis_samples,
+        chunk_pixels=settings.chunk_pixels, sources=len(booth.sources))
     try:
-        if kind == "colorchecker":
-            return surfaces.colorchecker(basis, pixels_t, size_m, chart=surface.get("chart", "ColorChecker N Ohta"))
-        if kind == "gloss_samples":
-            return surfaces.gloss_samples(basis, tuple(surface.get("alphas", surfaces.GLOSS_ALPHAS)), pixels_t, size_m,
-                                          rho_d=surface.get("rho_d", 0.1), rho_s=surface.get("rho_s", 0.05))
-        if kind == "impasto":
-            return surfaces.impasto(basis, pixels_t, size_m, strokes=int(surface.get("strokes", 14)),
-                                    relief_m=surface.get("relief_mm", 0.8) / 1000.0, seed=int(surface.get("seed", 7)),
-                                    paint_set=surface.get("paint_set", "CIE 2017 CES 99"))
-        return surfaces.uniform(basis, surface.get("reflectance", 0.5), pixels_t, size_m,
-                                rho_s=surface.get("rho_s", 0.0), alpha=surface.get("alpha", 0.1))
+        check_budget(needed, f"a {pixels[0]} x {pixels[1]} surface with {light_texels}-texel light images")
+    except InputError as error:
+        raise document.error(("surface", "pixels") if "pixels" in surface else ("surface",), str(error)) from None
+
+
+def _check_observer(document: Document, pose: DisplayPose, observer_m: np.ndarray) -> None:
+    """The eye must be in front of the screen (from behind, the surface is not seen at all)."""
+    height_m = float((observer_m - pose.screen_frame.origin_m) @ pose.normal_world)
+    if not height_m > 0.0:
+        at = ("observer_m",) if "observer_m" in document.data else ("display",)
+        raise document.error(at, f"the observer at {np.round(observer_m, 4).tolist()} m is {-height_m:.3f} m behind "
+                                 "the screen plane, so the surface would not be seen (put the eye in front of the "
+                                 "display)")
+
+
+def _surface(document: Document, surface: dict[str, Any], basis: ChannelBasis,
+             pixels: tuple[int, int]) -> MaterialMaps:
+    size_mm = surface.get("size_mm", DEFAULT_SIZE_MM)
+    size_m = (float(size_mm[0]) / 1000.0, float(size_mm[1]) / 1000.0)
+    try:
+        return SURFACE_KINDS.get(surface["kind"])(surface, basis, pixels, size_m)
     except InputError as error:
         if isinstance(error, ConfigError):
             raise
