@@ -133,6 +133,7 @@ def read_calibration(path: str | Path) -> Calibration:
         if not isinstance(data.get(name, {}), dict):
             raise document.error((name,), "expected an object")
     model = DisplayModel.from_dict(data["model"], where=f"{source}: model")
+    model.check_round_trip(where=f"{source}: model")
     measurements = MeasurementSet.from_dict(data["measurements"], where=f"{source}: measurements")
     return Calibration(
         model=model,

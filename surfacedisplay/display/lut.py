@@ -27,6 +27,12 @@ LUT_SIZE = 2048
 COUNT_MAX = LUT_SIZE - 1
 #: Increment per entry that makes a monotone LUT strictly increasing.
 STRICT_STEP = 1e-12
+#: Least rise of a channel LUT from count 0 to the top count, in normalised scalars (a working channel rises
+#: by about 1; a reversed or dead channel does not).
+MIN_LUT_RISE = 0.5
+#: Largest RMS departure of a LUT from its monotone fit, as a fraction of its rise (measurement noise near
+#: black is about 1e-3; a panel that really folds back by more cannot be inverted one to one).
+MAX_LUT_FOLDBACK = 0.02
 
 
 def count_grid(size: int = LUT_SIZE) -> np.ndarray:
@@ -121,14 +127,40 @@ def lut_inverse(monotone: np.ndarray, scalars: np.ndarray) -> np.ndarray:
 def validate_lut(lut: np.ndarray, *, where: str = "LUT") -> np.ndarray:
     """Check a (3, 2048) set of channel LUTs and return it as float64.
 
+    Each channel must rise by at least :data:`MIN_LUT_RISE` from count 0 to the
+    top count and be monotonic up to measurement noise (RMS departure from its
+    isotonic fit at most :data:`MAX_LUT_FOLDBACK` of its rise): the inverse
+    (:func:`monotone_lut`, :func:`lut_inverse`) assumes one count per scalar.
+
     Raises
     ------
     InputError
-        On a wrong shape or non-finite entries.
+        On a wrong shape, non-finite entries, a channel that does not rise, or
+        one that folds back.
+
+    Examples
+    --------
+    >>> ramp = np.tile(np.linspace(0.0, 1.0, LUT_SIZE), (3, 1))
+    >>> validate_lut(ramp).shape
+    (3, 2048)
+    >>> validate_lut(ramp[:, ::-1])
+    Traceback (most recent call last):
+    ...
+    surfacedisplay.errors.InputError: LUT: channel R rises by -1 from count 0 to 2047 (at least 0.5 expected; \
+a reversed or dead channel cannot be inverted)
     """
     lut = np.asarray(lut, dtype=float)
     if lut.shape != (3, LUT_SIZE):
         raise InputError(f"{where}: expected shape (3, {LUT_SIZE}), got {lut.shape}")
     if not np.all(np.isfinite(lut)):
         raise InputError(f"{where}: entries must be finite")
+    for channel, name in enumerate("RGB"):
+        rise = float(lut[channel, -1] - lut[channel, 0])
+        if not rise >= MIN_LUT_RISE:
+            raise InputError(f"{where}: channel {name} rises by {rise:.3g} from count 0 to {COUNT_MAX} (at least "
+                             f"{MIN_LUT_RISE} expected; a reversed or dead channel cannot be inverted)")
+        foldback = float(np.sqrt(np.mean((lut[channel] - isotonic_regression(lut[channel]).x) ** 2))) / rise
+        if foldback > MAX_LUT_FOLDBACK:
+            raise InputError(f"{where}: channel {name} is not monotonic (RMS departure from its monotone fit "
+                             f"{foldback:.3g} of its rise; at most {MAX_LUT_FOLDBACK})")
     return lut

@@ -39,6 +39,10 @@ from surfacedisplay.display.gamut import GamutPolicy, map_into_gamut, out_of_gam
 from surfacedisplay.display.lut import COUNT_MAX, LUT_SIZE, lut_forward, lut_inverse, monotone_lut, validate_lut
 from surfacedisplay.errors import InputError
 
+#: Largest round-trip error of a usable display model, normalised drive scalars (0.2 % of a channel's full
+#: output, about two 10-bit codes at mid grey; the inverse of a valid model is exact up to rounding).
+ROUND_TRIP_TOLERANCE = 2e-3
+
 
 @dataclass(frozen=True)
 class InverseResult:
@@ -258,6 +262,51 @@ class DisplayModel:
             )
         counts = np.clip(self.scalars_to_counts(drive), 0.0, COUNT_MAX)
         return InverseResult(counts=counts, out_of_gamut=outside | too_oblique, drive_scalars=drive)
+
+    def round_trip_error(self) -> float:
+        """The largest error of drive scalars -> counts -> XYZ -> drive scalars over in-gamut colours.
+
+        Drive scalars within the headroom (a 5-level grid of colours and a
+        257-level ramp of each channel) are turned into counts by the inverse LUTs, through Eq. 1 into XYZ (on axis
+        and at 20° from the normal) and back through the inverse with the gamut
+        policy; a model whose inverse undoes its forward returns about 0. The
+        error is in normalised scalars (1 = a channel's full output), so a flat
+        stretch of a LUT near black (many counts, one scalar) does not count
+        against it.
+
+        Returns
+        -------
+        float
+            Largest absolute scalar difference.
+        """
+        levels = np.linspace(0.0, 1.0, 5) * self.headroom
+        grid = np.stack(np.meshgrid(levels, levels, levels, indexing="ij"), axis=-1).reshape(-1, 3)
+        ramp = np.linspace(0.0, 1.0, 257) * self.headroom
+        ramps = np.zeros((3 * ramp.size, 3))
+        for channel in range(3):
+            ramps[channel * ramp.size:(channel + 1) * ramp.size, channel] = ramp
+        drive = np.concatenate([grid, ramps])
+        worst = 0.0
+        for theta_rad in (0.0, float(np.radians(20.0))):
+            factor = float(np.broadcast_to(self.falloff(theta_rad, 0.0), ()).item())
+            shown = drive * min(1.0, 1.0 / max(factor, 1e-12))  # what the display can still show at this angle
+            xyz = self.counts_to_xyz(self.scalars_to_counts(shown), theta_rad, 0.0)
+            back = self.counts_to_scalars(self.xyz_to_counts(xyz, theta_rad, 0.0).counts)
+            worst = max(worst, float(np.max(np.abs(back - self.counts_to_scalars(self.scalars_to_counts(shown))))))
+        return worst
+
+    def check_round_trip(self, *, where: str = "display model", tolerance: float = ROUND_TRIP_TOLERANCE) -> None:
+        """Refuse a model whose inverse does not give back its own colours (before any frame is shown).
+
+        Raises
+        ------
+        InputError
+            When :meth:`round_trip_error` exceeds ``tolerance``.
+        """
+        error = self.round_trip_error()
+        if not error <= tolerance:
+            raise InputError(f"{where}: fails its own round trip (drive scalars -> XYZ -> drive scalars off by "
+                             f"{error:.3g}; at most {tolerance:g}): the calibration cannot be inverted")
 
     # -- persistence -------------------------------------------------------------------------------
     def to_dict(self) -> dict:
