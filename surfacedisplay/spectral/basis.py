@@ -66,6 +66,23 @@ class ChannelBasis:
         (3, C) from channel products to absolute XYZ.
     metadata
         Training sets, fit settings, seed, fit time and loss (JSON-able).
+
+    Examples
+    --------
+    Projections keep the leading axes and end in C channels; a neutral
+    reflectance ρ gives ρ in every channel (the sampling functions sum to
+    one), and a perfect white under the normalised channels of D65 gives
+    Y = 1 exactly, with X and Z near D65's white point (0.9504, 1, 1.0888):
+
+    >>> from surfacedisplay.spectral.datasets import illuminant
+    >>> basis = ChannelBasis.default(6)
+    >>> basis.reflectance_to_channels(np.ones((2, 3, 81))).shape
+    (2, 3, 6)
+    >>> basis.reflectance_to_channels(np.full(81, 0.18)).round(6).tolist()
+    [0.18, 0.18, 0.18, 0.18, 0.18, 0.18]
+    >>> white = basis.reflectance_to_channels(np.ones(81))
+    >>> basis.channels_to_xyz(white * basis.normalised_illuminant_channels(illuminant("D65"))).round(4).tolist()
+    [0.95, 1.0, 1.0864]
     """
 
     reflectance_functions: np.ndarray
@@ -178,6 +195,13 @@ class ChannelBasis:
         -------
         numpy.ndarray
             (..., C).
+
+        Examples
+        --------
+        The booth switched off gives zeros, not a division by zero:
+
+        >>> ChannelBasis.default(3).normalised_illuminant_channels(np.zeros(81)).tolist()
+        [0.0, 0.0, 0.0]
         """
         s_c = self.illuminant_to_channels(illuminant)
         white_y = s_c @ self.matrix[1]

@@ -10,7 +10,9 @@ reference N to a target white T (all u′v′) is the position of W's orthogonal
 projection on that line, with d⊥ its signed distance from it (positive to the
 left of N→T):
 
-    D = (W − N) · (T − N) / |T − N|²,      d⊥ = (W − N) × (T − N) / |T − N|.
+    D = (W − N) · (T − N) / |T − N|²,      d⊥ = (T − N) × (W − N) / |T − N|,
+
+with a × b = a_u b_v − a_v b_u.
 
 The analysis (:mod:`analysis.adaptation`) measures D with it and the engine's
 simulated observer (:mod:`experiments.observers.neutral_point`) is recovered
@@ -39,8 +41,13 @@ def xyz_to_uv(xyz: np.ndarray) -> np.ndarray:
 
     Examples
     --------
+    D65's white point (CIE 15:2004: u′ = 0.1978, v′ = 0.4683), and the
+    equal-energy white X = Y = Z, whose u′ = 4/19 and v′ = 9/19:
+
     >>> xyz_to_uv(np.array([0.9505, 1.0, 1.089])).round(4).tolist()
     [0.1978, 0.4683]
+    >>> xyz_to_uv(np.ones(3)).round(4).tolist(), round(4 / 19, 4), round(9 / 19, 4)
+    ([0.2105, 0.4737], 0.2105, 0.4737)
     """
     import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
 
@@ -73,8 +80,13 @@ def illuminant_uv(name: str) -> np.ndarray:
 
     Examples
     --------
+    Illuminant E is (4/19, 9/19); D65 and A integrate to their published
+    white points (CIE 15:2004: u′v′ = (0.1978, 0.4683) and (0.2560, 0.5243)):
+
     >>> illuminant_uv("E").round(4).tolist()
     [0.2105, 0.4737]
+    >>> illuminant_uv("D65").round(4).tolist(), illuminant_uv("A").round(4).tolist()
+    ([0.1978, 0.4683], [0.256, 0.5243])
     """
     xyz = np.asarray(illuminant_xyz(illuminant(str(name))), dtype=float)
     return xyz_to_uv(xyz / xyz[1])
@@ -108,6 +120,14 @@ def degree_of_adaptation(white_uv: np.ndarray, neutral_uv: np.ndarray,
     >>> d, d_perp = degree_of_adaptation(np.array([0.25, 0.5]), np.array([0.2, 0.5]), np.array([0.3, 0.5]))
     >>> float(d), float(d_perp)
     (0.5, 0.0)
+
+    A white point level with the target and 0.01 to the left of the line from
+    N to T (towards +v′ as the line runs towards +u′) is fully adapted, off the
+    line by +0.01:
+
+    >>> d, d_perp = degree_of_adaptation(np.array([0.3, 0.51]), np.array([0.2, 0.5]), np.array([0.3, 0.5]))
+    >>> round(float(d), 4), round(float(d_perp), 4)
+    (1.0, 0.01)
     """
     w = np.asarray(white_uv, dtype=float)
     n = np.asarray(neutral_uv, dtype=float)

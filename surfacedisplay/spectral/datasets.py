@@ -158,6 +158,14 @@ def illuminant(name: str) -> np.ndarray:
     -------
     numpy.ndarray
         (81,) relative spectral power, as published (read-only).
+
+    Examples
+    --------
+    CIE D65 is tabulated relative to 100 at 560 nm (CIE 15:2004):
+
+    >>> from surfacedisplay.spectral.grid import WAVELENGTHS
+    >>> float(WAVELENGTHS[36]), round(float(illuminant("D65")[36]), 4)
+    (560.0, 100.0)
     """
     return _illuminant_cached(name)
 
@@ -178,5 +186,13 @@ def cmfs() -> np.ndarray:
     -------
     numpy.ndarray
         (81, 3) x̄, ȳ, z̄ (read-only).
+
+    Examples
+    --------
+    ȳ is the photopic luminous efficiency V(λ), 1 at its 555 nm peak:
+
+    >>> from surfacedisplay.spectral.grid import WAVELENGTHS
+    >>> float(WAVELENGTHS[int(cmfs()[:, 1].argmax())]), round(float(cmfs()[:, 1].max()), 4)
+    (555.0, 1.0)
     """
     return _cmfs_cached()

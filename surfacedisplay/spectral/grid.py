@@ -84,6 +84,25 @@ def as_spectrum(values: Any, wavelengths: Any = None, *, name: str = "spectrum")
     InputError
         For empty, NaN/Inf or negative input, mismatched lengths, or an
         unsorted wavelength axis.
+
+    Examples
+    --------
+    A spectrum on the grid comes back as it is; one sampled every 40 nm is
+    interpolated onto it. colour-science's interpolators reproduce a linear
+    ramp exactly, so its value at 385 nm is 1/80 of the way up:
+
+    >>> as_spectrum(np.ones(81)).shape
+    (81,)
+    >>> ramp = as_spectrum(np.linspace(0.0, 1.0, 11), wavelengths=np.linspace(380.0, 780.0, 11))
+    >>> ramp[[0, 1, 40, 80]].round(4).tolist()
+    [0.0, 0.0125, 0.5, 1.0]
+
+    Negative values are refused, with the spectrum's name:
+
+    >>> as_spectrum(np.full(81, -0.5), name="reflectance")
+    Traceback (most recent call last):
+    ...
+    surfacedisplay.errors.InputError: reflectance: negative spectral value -0.5 at index (0,)
     """
     import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
 
@@ -156,6 +175,19 @@ class GridResampler:
     ------
     InputError
         For a sampling that is not finite and strictly increasing.
+
+    Examples
+    --------
+    The PR-655's 101 samples every 4 nm, resampled as :func:`as_spectrum`
+    does it:
+
+    >>> wavelengths = np.arange(380.0, 781.0, 4.0)
+    >>> resample = GridResampler(wavelengths)
+    >>> resample.matrix.shape
+    (81, 101)
+    >>> ramp = np.linspace(0.0, 1.0, 101)
+    >>> bool(np.allclose(resample(ramp), as_spectrum(ramp, wavelengths)))
+    True
     """
 
     def __init__(self, wavelengths: Any, *, name: str = "spectrum") -> None:

@@ -42,6 +42,17 @@ def radiance_to_xyz(wavelengths_nm: np.ndarray, radiance: np.ndarray) -> np.ndar
     -------
     numpy.ndarray
         (3,) or (N, 3).
+
+    Examples
+    --------
+    A flat 1 W sr⁻¹ m⁻² nm⁻¹ on the PR-655's 4 nm sampling of 380–780 nm
+    carries 683 lm/W · ∫ȳ dλ ≈ 72 983 cd/m² at the equal-energy
+    chromaticity (1/3, 1/3), as on the 5 nm grid:
+
+    >>> wavelengths = np.arange(380.0, 781.0, 4.0)
+    >>> xyz = radiance_to_xyz(wavelengths, np.ones(wavelengths.size))
+    >>> round(float(xyz[1]), 1), (xyz / xyz.sum()).round(4).tolist()
+    (72982.9, [0.3333, 0.3333, 0.3333])
     """
     import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
 

@@ -25,7 +25,16 @@ VALIDATION_ILLUMINANTS = ("D65", "D50", "A", "FL11", "LED-B3")
 
 
 def summarise(delta_e: np.ndarray) -> dict[str, float]:
-    """Mean, std, 90th percentile and max of a set of ΔE values."""
+    """Mean, std, 90th percentile and max of a set of ΔE values.
+
+    Examples
+    --------
+    The 90th percentile interpolates linearly between the sorted values
+    (numpy's default):
+
+    >>> {key: round(value, 4) for key, value in summarise(np.array([0.5, 1.0, 1.5, 2.0])).items()}
+    {'n': 4, 'mean': 1.25, 'std': 0.559, 'p90': 1.85, 'max': 2.0}
+    """
     delta_e = np.asarray(delta_e, dtype=float)
     return {
         "n": int(delta_e.size),
