@@ -41,6 +41,11 @@ def normalize(vectors: np.ndarray, eps: float = 1e-300) -> np.ndarray:
     -------
     numpy.ndarray
         (..., 3) float64 unit vectors (or zeros).
+
+    Examples
+    --------
+    >>> normalize(np.array([[3.0, 4.0, 0.0], [0.0, 0.0, 0.0]])).tolist()
+    [[0.6, 0.8, 0.0], [0.0, 0.0, 0.0]]
     """
     v = np.asarray(vectors, dtype=float)
     length = np.linalg.norm(v, axis=-1, keepdims=True)
@@ -63,6 +68,13 @@ def orthonormal_basis(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     -------
     tangent, bitangent : numpy.ndarray
         (..., 3) each, with ``tangent × bitangent = normal``.
+
+    Examples
+    --------
+    >>> normal = np.array([0.0, 0.6, 0.8])
+    >>> tangent, bitangent = orthonormal_basis(normal)
+    >>> np.cross(tangent, bitangent).round(4).tolist(), bool(abs(tangent @ normal) < 1e-12)
+    ([0.0, 0.6, 0.8], True)
     """
     n = np.asarray(normal, dtype=float)
     sign = np.where(n[..., 2] >= 0.0, 1.0, -1.0)

@@ -38,6 +38,16 @@ def observer_from_tracker(
     -------
     numpy.ndarray
         (3,) eye position in world coordinates, metres.
+
+    Examples
+    --------
+    A tracker 1 m above the world origin, axes aligned with the world, sees the
+    headband 0.5 m in front of it; the eye is 0.1 m below the headband:
+
+    >>> from surfacedisplay.geometry.frames import Frame
+    >>> tracker = Frame(np.array([0.0, 1.0, 0.0]), np.eye(3))
+    >>> observer_from_tracker(np.array([0.0, 0.0, 0.5]), tracker, np.array([0.0, -0.1, 0.0])).round(4).tolist()
+    [0.0, 0.9, 0.5]
     """
     head = np.asarray(head_position_tracker_m, dtype=float).reshape(3)
     offset = np.zeros(3) if eye_offset_tracker_m is None else np.asarray(eye_offset_tracker_m, dtype=float).reshape(3)
@@ -62,6 +72,12 @@ def view_directions(points_world_m: np.ndarray, observer_world_m: np.ndarray) ->
         (..., 3) unit vectors (world); zero where the eye is within
         ``COINCIDENT_M`` of the point, so every cosine with them is 0 and
         nothing is seen.
+
+    Examples
+    --------
+    >>> points = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 2.0], [2.0, 0.0, 0.0]])
+    >>> view_directions(points, np.array([0.0, 0.0, 2.0])).round(4).tolist()
+    [[0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [-0.7071, 0.0, 0.7071]]
     """
     return normalize(
         np.asarray(observer_world_m, dtype=float) - np.asarray(points_world_m, dtype=float), eps=COINCIDENT_M

@@ -55,6 +55,13 @@ def display_rotation(pitch_rad: float, roll_rad: float) -> np.ndarray:
     -------
     numpy.ndarray
         (3, 3) rotation; columns are screen x, y and normal in world axes.
+
+    Examples
+    --------
+    Lying flat (pitch = π/2), the screen normal points up, along world +y:
+
+    >>> display_rotation(np.pi / 2, 0.0)[:, 2].round(4).tolist()
+    [0.0, 1.0, 0.0]
     """
     cp, sp = np.cos(pitch_rad), np.sin(pitch_rad)
     cr, sr = np.cos(roll_rad), np.sin(roll_rad)
@@ -89,6 +96,25 @@ def pose_from_gravity(
     ------
     InputError
         If the reading is zero or not finite.
+
+    Examples
+    --------
+    Gravity straight down the screen's −y (the display upright) is pitch 0 and
+    roll 0; down the screen's −z (lying flat, face up) is pitch π/2; along
+    (0, −1, −1) the display leans back 45°:
+
+    >>> pitch, roll = pose_from_gravity(np.array([0.0, -9.81, 0.0]))
+    >>> pitch == 0.0 and roll == 0.0
+    True
+    >>> [round(float(np.degrees(angle)), 4) for angle in pose_from_gravity(np.array([0.0, 0.0, -1.0]))]
+    [90.0, 0.0]
+    >>> round(float(np.degrees(pose_from_gravity(np.array([0.0, -1.0, -1.0]))[0])), 4)
+    45.0
+
+    Flat, roll cannot be observed and the fallback is returned:
+
+    >>> pose_from_gravity(np.array([0.0, 0.0, -1.0]), roll_fallback_rad=0.25)[1]
+    0.25
     """
     g = np.asarray(gravity_display, dtype=float).reshape(3)
     norm = float(np.linalg.norm(g))
@@ -113,6 +139,22 @@ class DisplayPose:
         (3,) screen centre relative to the pivot, in the display frame, metres.
     pitch_rad, roll_rad
         Orientation (see the module docstring).
+
+    Examples
+    --------
+    Leaning back 45° about a hinge 0.5 m above the floor turns the screen
+    normal halfway from the observer (+z) to the ceiling (+y) and moves the
+    screen centre, 0.1 m up the screen from the hinge, back into the booth
+    (−z); the accelerometer reads the gravity the pose came from:
+
+    >>> pose = DisplayPose.from_gravity(np.array([0.0, -1.0, -1.0]), np.array([0.0, 0.5, 0.0]),
+    ...                                 np.array([0.0, 0.1, 0.0]))
+    >>> pose.normal_world.round(4).tolist(), pose.screen_frame.origin_m.round(4).tolist()
+    ([0.0, 0.7071, 0.7071], [0.0, 0.5707, -0.0707])
+    >>> pose.gravity_display().round(4).tolist()
+    [0.0, -0.7071, -0.7071]
+    >>> pose.screen_points_world(0.1, 0.0).round(4).tolist()
+    [0.1, 0.5707, -0.0707]
     """
 
     pivot_world_m: np.ndarray

@@ -73,6 +73,23 @@ class LightPlane:
         (3,) unit top-to-bottom direction B (normalised on construction).
     length_a_m, length_b_m
         Physical size l_A, l_B, metres (> 0).
+
+    Examples
+    --------
+    A 0.6 m × 0.6 m ceiling light 1 m above the origin, with the booth's
+    directions (A = +x, B = +z), faces down. A ray straight up meets it at its
+    centre 1 m away; a ray parallel to the plane, and one pointing away from
+    it, have no hit:
+
+    >>> light = LightPlane(np.array([-0.3, 1.0, -0.3]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), 0.6, 0.6)
+    >>> light.normal.tolist(), round(light.area_m2, 4)
+    ([0.0, -1.0, 0.0], 0.36)
+    >>> up, sideways, down = np.eye(3)[1], np.eye(3)[0], -np.eye(3)[1]
+    >>> hit = light.intersect(np.zeros((3, 3)), np.stack([up, sideways, down]))
+    >>> hit.valid.tolist(), hit.distance_m.tolist()
+    ([True, False, False], [1.0, 0.0, 0.0])
+    >>> hit.a.tolist(), hit.b.tolist(), hit.inside.tolist()
+    ([0.5, -1.0, -1.0], [0.5, -1.0, -1.0], [True, False, False])
     """
 
     origin_tl_m: np.ndarray
