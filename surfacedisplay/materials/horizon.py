@@ -182,6 +182,20 @@ def horizon_map_bruteforce(
     Returns
     -------
     HorizonMap
+
+    Examples
+    --------
+    A 1 mm step two 1 mm texels to the right of texel 0 rises atan(1/2) =
+    26.57° above it towards φ = 0, and 45° above texel 1; the step itself has
+    nothing ahead (−90°). A light at 30° elevation clears the step, one at 20°
+    does not:
+
+    >>> height = np.array([[0.0, 0.0, 1e-3]])
+    >>> horizon = horizon_map_bruteforce(height, (1e-3, 1e-3), sectors=4)
+    >>> np.degrees(horizon.angles_rad[0, 0]).round(2).tolist()
+    [26.57, 45.0, -90.0]
+    >>> [bool(horizon.visible(np.array(0.0), np.radians(deg), np.array(0), np.array(0))) for deg in (30.0, 20.0)]
+    [True, False]
     """
     height = np.asarray(height_m, dtype=float)
     rows, cols = height.shape

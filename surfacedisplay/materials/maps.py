@@ -50,6 +50,15 @@ def normal_map_from_height(height_m: np.ndarray, texel_size_m: tuple[float, floa
     -------
     numpy.ndarray
         (H, W, 3) unit normals (x right, y up, z out of the surface).
+
+    Examples
+    --------
+    A surface rising 1 mm per 1 mm texel to the right is a 45° slope: its
+    normal leans left, halfway between −x and the surface normal:
+
+    >>> height = np.tile(np.arange(4.0) * 1e-3, (3, 1))
+    >>> normal_map_from_height(height, (1e-3, 1e-3))[1, 1].round(4).tolist()
+    [-0.7071, 0.0, 0.7071]
     """
     h = np.asarray(height_m, dtype=float)
     dx, dy = (float(v) for v in texel_size_m)
@@ -77,6 +86,18 @@ class SpectralMap:
     weights
         (H, W, N) non-negative mixing weights; the texel's spectrum is
         ``weights @ spectra``.
+
+    Examples
+    --------
+    A 2 × 2 map of a black and a white; projection is linear, so a neutral
+    reflectance gives itself in every channel of a basis:
+
+    >>> from surfacedisplay.spectral import ChannelBasis
+    >>> palette = SpectralMap.from_index(np.stack([np.zeros(81), np.ones(81)]), np.array([[0, 1], [1, 1]]))
+    >>> palette.shape, palette.values().shape
+    ((2, 2), (2, 2, 81))
+    >>> palette.to_channels(ChannelBasis.default(3))[..., 0].round(6).tolist()
+    [[0.0, 1.0], [1.0, 1.0]]
     """
 
     spectra: np.ndarray
@@ -277,6 +298,17 @@ class MaterialMaps:
         -------
         s_m, t_m : numpy.ndarray
             (H, W) each: s to the right, t up, metres.
+
+        Examples
+        --------
+        A 4 cm × 2 cm surface of 2 × 2 texels: row 0 is the top (t > 0):
+
+        >>> maps = MaterialMaps((0.04, 0.02), np.full((2, 2, 1), 0.5), np.zeros((2, 2)), np.full((2, 2), 0.1))
+        >>> s_m, t_m = maps.texel_centres_m()
+        >>> s_m.round(4).tolist(), t_m.round(4).tolist()
+        ([[-0.01, 0.01], [-0.01, 0.01]], [[0.005, 0.005], [-0.005, -0.005]])
+        >>> maps.texel_size_m, maps.has_relief
+        ((0.02, 0.01), False)
         """
         h, w = self.shape
         dx, dy = self.texel_size_m

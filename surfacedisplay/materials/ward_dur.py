@@ -55,7 +55,13 @@ def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def clamp_alpha(alpha: np.ndarray | float) -> np.ndarray:
-    """α clamped below at :data:`ALPHA_MIN`: (...) -> (...)."""
+    """α clamped below at :data:`ALPHA_MIN`: (...) -> (...).
+
+    Examples
+    --------
+    >>> clamp_alpha([0.0, 0.15]).tolist()
+    [0.0001, 0.15]
+    """
     return np.maximum(np.asarray(alpha, dtype=float), ALPHA_MIN)
 
 
@@ -70,7 +76,13 @@ def _lobe_from_cosines(cos_i: np.ndarray, cos_o: np.ndarray, cos_h: np.ndarray, 
 
 
 def half_vector(wi: np.ndarray, wo: np.ndarray) -> np.ndarray:
-    """Unit half vector (wi + wo)/|wi + wo|: (..., 3) -> (..., 3); zero if wi = -wo."""
+    """Unit half vector (wi + wo)/|wi + wo|: (..., 3) -> (..., 3); zero if wi = -wo.
+
+    Examples
+    --------
+    >>> half_vector(np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])).round(4).tolist()
+    [0.7071, 0.0, 0.7071]
+    """
     return normalize(np.asarray(wi, dtype=float) + np.asarray(wo, dtype=float), eps=1e-12)
 
 
@@ -89,6 +101,15 @@ def ward_dur_lobe(normal: np.ndarray, wi: np.ndarray, wo: np.ndarray, alpha: np.
     -------
     numpy.ndarray
         (...) non-negative, finite, per steradian (sr⁻¹); reciprocal in wi, wo.
+
+    Examples
+    --------
+    Light and view along the normal: θ_h = 0, so the lobe is its peak
+    1 / (4π α²), 3.5368 sr⁻¹ for α = 0.15:
+
+    >>> n = np.array([0.0, 0.0, 1.0])
+    >>> round(float(ward_dur_lobe(n, n, n, 0.15)), 4), round(1.0 / (4.0 * np.pi * 0.15**2), 4)
+    (3.5368, 3.5368)
     """
     n = np.asarray(normal, dtype=float)
     wi = np.asarray(wi, dtype=float)
@@ -121,6 +142,28 @@ def ward_dur(
     -------
     numpy.ndarray
         ``rho_s * lobe``, sr⁻¹, finite and non-negative for finite non-negative ρ_s.
+
+    Examples
+    --------
+    In the mirror direction (light 30° to one side, view 30° to the other)
+    h = n and the BRDF is its peak ``ρ_s / (4π α² cos²30°)``. With the view
+    10° further off, h is 5° from n and Eq. 4 gives
+    ``ρ_s exp(-tan²5°/α²) / (4π α² cos30° cos40°)``, the same with light and
+    view exchanged (reciprocity); a view below the surface sees nothing:
+
+    >>> n = np.array([0.0, 0.0, 1.0])
+    >>> direction = lambda deg: np.array([np.sin(np.radians(deg)), 0.0, np.cos(np.radians(deg))])
+    >>> light, mirror, off = direction(30.0), direction(-30.0), direction(-40.0)
+    >>> round(float(ward_dur(n, light, mirror, 0.05, 0.15)), 4), round(0.05 / (4.0 * np.pi * 0.15**2 * 0.75), 4)
+    (0.2358, 0.2358)
+    >>> cos = lambda deg: np.cos(np.radians(deg))
+    >>> eq4 = 0.05 * np.exp(-np.tan(np.radians(5.0)) ** 2 / 0.15**2) / (4.0 * np.pi * 0.15**2 * cos(30.0) * cos(40.0))
+    >>> round(float(ward_dur(n, light, off, 0.05, 0.15)), 4), round(float(ward_dur(n, off, light, 0.05, 0.15)), 4)
+    (0.1897, 0.1897)
+    >>> round(float(eq4), 4)
+    0.1897
+    >>> float(ward_dur(n, light, -mirror, 0.05, 0.15))
+    0.0
     """
     return np.asarray(rho_s, dtype=float) * ward_dur_lobe(normal, wi, wo, alpha)
 
@@ -139,6 +182,14 @@ def half_vector_pdf(normal: np.ndarray, h: np.ndarray, alpha: np.ndarray | float
     -------
     numpy.ndarray
         (...) ``exp(-tan²θ_h/α²) / (π α² cos³θ_h)``; 0 for n·h <= 0.
+
+    Examples
+    --------
+    At h = n the density is 1 / (π α²):
+
+    >>> n = np.array([0.0, 0.0, 1.0])
+    >>> round(float(half_vector_pdf(n, n, 0.15)), 4), round(1.0 / (np.pi * 0.15**2), 4)
+    (14.1471, 14.1471)
     """
     a2 = clamp_alpha(alpha) ** 2
     c = _dot(np.asarray(normal, dtype=float), np.asarray(h, dtype=float))
@@ -162,6 +213,15 @@ def direction_pdf(normal: np.ndarray, wi: np.ndarray, wo: np.ndarray, alpha: np.
     -------
     numpy.ndarray
         (...) sr⁻¹; 0 where o·h <= 0.
+
+    Examples
+    --------
+    At normal incidence and view, o·h = 1 and the density is a quarter of the
+    half vector's, 1 / (4π α²), equal to the lobe itself there:
+
+    >>> n = np.array([0.0, 0.0, 1.0])
+    >>> round(float(direction_pdf(n, n, n, 0.15)), 4)
+    3.5368
     """
     h = half_vector(wi, wo)
     o_dot_h = _dot(np.asarray(wo, dtype=float), h)
@@ -187,6 +247,13 @@ def sample_half_vectors(
     -------
     numpy.ndarray
         (..., 3) unit half vectors, density :func:`half_vector_pdf`.
+
+    Examples
+    --------
+    u1 = 0 is the lobe's centre, the normal itself:
+
+    >>> sample_half_vectors(np.array([0.0, 0.0, 1.0]), 0.15, np.array(0.0), np.array(0.0)).tolist()
+    [0.0, 0.0, 1.0]
     """
     n = np.asarray(normal, dtype=float)
     a = clamp_alpha(alpha)
@@ -226,6 +293,19 @@ def sample_ward_dur(
     weight : numpy.ndarray
         (...) ``lobe · cosθ_i / pdf`` (multiply by ρ_s and the incident
         radiance); 0 where wi or wo is below the surface.
+
+    Examples
+    --------
+    The mean weight is a Monte Carlo estimate of the directional albedo:
+    4096 Hammersley samples at normal view give the quadrature value of
+    :func:`directional_albedo`, about 0.958 for α = 0.15:
+
+    >>> from surfacedisplay.lighting.fis import hammersley
+    >>> u1, u2 = hammersley(4096)
+    >>> n = np.broadcast_to([0.0, 0.0, 1.0], (4096, 3))
+    >>> wi, pdf, weight = sample_ward_dur(n, n, 0.15, u1, u2)
+    >>> round(float(weight.mean()), 3)
+    0.958
     """
     n = np.asarray(normal, dtype=float)
     wo = np.asarray(wo, dtype=float)
@@ -266,6 +346,15 @@ def directional_albedo(
     -------
     float
         The albedo (dimensionless).
+
+    Examples
+    --------
+    For α = 0.15 the albedo of Dür's normalisation is about 0.958 at normal
+    incidence, 0.955 at 60° and 0.923 at 80° (the quadrature oracle of the
+    tests); a coarser quadrature than the default is enough for three decimals:
+
+    >>> [round(directional_albedo(np.radians(angle), 0.15, n_theta=400, n_phi=180), 3) for angle in (0.0, 60.0, 80.0)]
+    [0.958, 0.955, 0.923]
     """
     a = float(clamp_alpha(alpha))
     n = np.array([0.0, 0.0, 1.0])
