@@ -175,6 +175,18 @@ def illuminance_lx(luminance_cd_m2: np.ndarray, plane: LightPlane, point_m: np.n
     -------
     float
         Illuminance, lux.
+
+    Examples
+    --------
+    A 10 cm × 10 cm light of 10 000 cd/m² facing down from 2 m gives about the
+    point-source value ``L A / d² = 25 lx`` on the floor below it (the texels
+    off the axis are a little farther and more oblique):
+
+    >>> from surfacedisplay.geometry.rayplane import LightPlane
+    >>> x, z = np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])
+    >>> plane = LightPlane(np.array([-0.05, 2.0, -0.05]), x, z, 0.1, 0.1)
+    >>> round(illuminance_lx(np.full((4, 4), 10_000.0), plane, np.zeros(3), np.array([0.0, 1.0, 0.0])), 2)
+    24.98
     """
     image = np.asarray(luminance_cd_m2, dtype=float)
     points = _texel_points_m(plane, image.shape)
@@ -242,6 +254,13 @@ class LightSource:
         -------
         LightSource
             Its image conserves total flux (mean luminance is unchanged).
+
+        Examples
+        --------
+        >>> source = LightBooth.default(image_shape=(10, 16)).source("D65")
+        >>> coarse = source.resampled((5, 8))
+        >>> coarse.luminance_cd_m2.shape, bool(np.isclose(coarse.luminance_cd_m2.mean(), source.luminance_cd_m2.mean()))
+        ((5, 8), True)
         """
         h, w = self.luminance_cd_m2.shape
         rows, cols = shape
@@ -341,6 +360,19 @@ class LightBooth:
         Returns
         -------
         LightBooth
+
+        Examples
+        --------
+        Each synthetic source is scaled to its illuminance on the floor's
+        centre (:data:`DEFAULT_ILLUMINANCE_LX`); ``off`` emits nothing:
+
+        >>> booth = LightBooth.default(image_shape=(10, 16))
+        >>> up = np.array([0.0, 1.0, 0.0])
+        >>> [round(illuminance_lx(booth.source(name).luminance_cd_m2, booth.light_plane, np.zeros(3), up), 6)
+        ...  for name in ("A", "D50", "D65")]
+        [600.0, 1000.0, 1000.0]
+        >>> booth.source("off").is_off, booth.contains(np.array([0.0, 0.3, 0.0]))
+        (True, True)
         """
         l_a, l_b = panel_size_m
         lengths = (("width_m", width_m), ("height_m", height_m), ("depth_m", depth_m), ("panel_drop_m", panel_drop_m))

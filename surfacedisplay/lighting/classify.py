@@ -166,7 +166,17 @@ def uv_of(spectrum: np.ndarray) -> np.ndarray:
 
 
 def spectral_angle_rad(a: np.ndarray, b: np.ndarray) -> float:
-    """Angle between two spectra as vectors over the wavelengths (0 for the same shape)."""
+    """Angle between two spectra as vectors over the wavelengths (0 for the same shape).
+
+    Examples
+    --------
+    The angle ignores the level; D50 and D65 are 12° apart (module docstring):
+
+    >>> from surfacedisplay.spectral.datasets import illuminant
+    >>> d50, d65 = illuminant("D50"), illuminant("D65")
+    >>> round(math.degrees(spectral_angle_rad(d65, 3.0 * d65)), 4), round(math.degrees(spectral_angle_rad(d50, d65)), 1)
+    (0.0, 12.1)
+    """
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
     na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
@@ -355,6 +365,23 @@ class SourceClassifier:
         Returns
         -------
         Classification
+
+        Examples
+        --------
+        The simulated booth's sources as its sensor sees them: a switch is
+        recognised on the first spectrum after it, a 1 % flicker changes
+        nothing, and below 3 % of the reference luminance the booth is off:
+
+        >>> booth = LightBooth.default(image_shape=(10, 16))
+        >>> classifier = SourceClassifier.for_booth(booth)
+        >>> seen = booth_sensor_spectra(booth)
+        >>> for spectrum in (seen["D65"], 1.01 * seen["D65"], seen["A"], 0.01 * seen["A"]):
+        ...     result = classifier.update(spectrum)
+        ...     print(result.source, result.changed)
+        D65 True
+        D65 False
+        A True
+        off True
         """
         t = self.thresholds
         features = self.features(spectrum)

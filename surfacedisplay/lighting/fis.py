@@ -39,6 +39,15 @@ def hammersley(n: int) -> tuple[np.ndarray, np.ndarray]:
     -------
     u1, u2 : numpy.ndarray
         (n,) each: ``u1 = (i + 0.5)/n`` and ``u2`` the base-2 radical inverse of i.
+
+    Examples
+    --------
+    The radical inverse of 0, 1, 2, 3 (binary 0, 1, 10, 11 mirrored about the
+    point: 0, 0.1, 0.01, 0.11):
+
+    >>> u1, u2 = hammersley(4)
+    >>> u1.tolist(), u2.tolist()
+    ([0.125, 0.375, 0.625, 0.875], [0.0, 0.5, 0.25, 0.75])
     """
     i = np.arange(int(n), dtype=np.uint64)
     bits = i.copy()
@@ -74,6 +83,20 @@ class MipPyramid:
         Returns
         -------
         MipPyramid
+
+        Examples
+        --------
+        A 3 × 4 image is padded with zeros to even sizes: each level k holds
+        the 2^k × 2^k box means, so the summed luminance times 4^k, the
+        image's energy, is the same at every level:
+
+        >>> pyramid = MipPyramid.build(np.ones((3, 4)))
+        >>> [level.shape for level in pyramid.levels], pyramid.max_level
+        ([(3, 4), (2, 2), (1, 1)], 2)
+        >>> pyramid.levels[1].tolist()
+        [[1.0, 1.0], [0.5, 0.5]]
+        >>> [float(level.sum()) * 4**k for k, level in enumerate(pyramid.levels)]
+        [12.0, 12.0, 12.0]
         """
         levels = [as_light_image(luminance_cd_m2)]
         while levels[-1].shape != (1, 1):
@@ -187,6 +210,23 @@ def fis_level(
     -------
     numpy.ndarray
         (...) levels in [0, max_level]; max_level where pdf or Ω_p is 0.
+
+    Examples
+    --------
+    The sample at the centre of a Ward lobe seen along the normal has density
+    1 / (4π α²) (:func:`surfacedisplay.materials.ward_dur.direction_pdf`), so
+    its solid angle 1 / (N p) grows as α²: each doubling of α reads one
+    level coarser. 16 samples, texels of 10⁻⁴ sr, bias 1:
+
+    >>> from surfacedisplay.materials.ward_dur import direction_pdf
+    >>> n = np.array([0.0, 0.0, 1.0])
+    >>> [round(float(fis_level(direction_pdf(n, n, n, alpha), 16, 1e-4, 8)), 4) for alpha in (0.075, 0.15, 0.3)]
+    [3.7326, 4.7326, 5.7326]
+
+    A sample of zero density reads the coarsest level:
+
+    >>> fis_level(np.array([0.0]), 16, 1e-4, 8).tolist()
+    [8.0]
     """
     pdf = np.asarray(pdf_sr, dtype=float)
     omega_p = np.asarray(texel_solid_angle_sr, dtype=float)

@@ -132,6 +132,28 @@ def median_cut(
     Returns
     -------
     MedianCutLights
+
+    Examples
+    --------
+    A uniform 4 × 8 image cut into 4 lights: equal regions of equal energy
+    (8 texels of 100 cd/m² each) across the longer side, each light at its
+    region's centre, the image's total preserved:
+
+    >>> lights = median_cut(np.full((4, 8), 100.0), n=4)
+    >>> lights.luminance_sum_cd_m2.tolist(), float(lights.luminance_sum_cd_m2.sum())
+    ([800.0, 800.0, 800.0, 800.0], 3200.0)
+    >>> lights.a.tolist(), lights.b.tolist()
+    ([0.125, 0.375, 0.625, 0.875], [0.5, 0.5, 0.5, 0.5])
+    >>> lights.regions.tolist()
+    [[0, 4, 0, 2], [0, 4, 2, 4], [0, 4, 4, 6], [0, 4, 6, 8]]
+
+    One light of an image with a single lit texel sits at that texel's centre:
+
+    >>> image = np.zeros((4, 4))
+    >>> image[1, 2] = 50.0
+    >>> one = median_cut(image, n=1)
+    >>> one.a.tolist(), one.b.tolist(), one.luminance_sum_cd_m2.tolist()
+    ([0.625], [0.375], [50.0])
     """
     image = as_light_image(luminance_cd_m2)
     n = int(n)
