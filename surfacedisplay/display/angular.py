@@ -47,6 +47,14 @@ def screen_plane_coordinates(
     -------
     (numpy.ndarray, numpy.ndarray)
         ``u = θ cos φ`` and ``v = θ sin φ``.
+
+    Examples
+    --------
+    A view 0.5 rad off the normal towards the screen's +y axis (portrait):
+
+    >>> u, v = screen_plane_coordinates(0.5, np.pi / 2)
+    >>> round(float(u), 4), round(float(v), 4)
+    (0.0, 0.5)
     """
     theta = np.asarray(theta_rad, dtype=float)
     phi = np.asarray(phi_rad, dtype=float)
@@ -232,6 +240,23 @@ class FalloffModel:
         Returns
         -------
         FalloffModel
+
+        Examples
+        --------
+        A landscape and a portrait sweep to 30° of a panel that dims as
+        ``1 - 0.5 u² - 0.3 v²``: the fit recovers the paraboloid, and far
+        outside the sweeps the factor stops at ``min_factor``:
+
+        >>> theta = np.radians([0.0, 10.0, 20.0, 30.0, 10.0, 20.0, 30.0])
+        >>> phi = np.array([0.0, 0.0, 0.0, 0.0, np.pi / 2, np.pi / 2, np.pi / 2])
+        >>> u, v = screen_plane_coordinates(theta, phi)
+        >>> falloff = FalloffModel.fit(theta, phi, 1.0 - 0.5 * u**2 - 0.3 * v**2)
+        >>> falloff.quadric.coefficients[[0, 3, 4]].round(4).tolist()
+        [1.0, -0.5, -0.3]
+        >>> round(float(np.degrees(falloff.max_theta_rad)), 1)
+        30.0
+        >>> float(falloff(np.radians(89.0), 0.0))
+        0.05
         """
         theta = np.ravel(np.asarray(theta_rad, dtype=float))
         design = quadric_design(theta, np.ravel(phi_rad))

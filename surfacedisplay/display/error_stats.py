@@ -29,7 +29,15 @@ class ErrorStats:
 
     @classmethod
     def of(cls, delta_e: ArrayLike) -> ErrorStats:
-        """Summarise an array of ΔE values."""
+        """Summarise an array of ΔE values.
+
+        Examples
+        --------
+        >>> ErrorStats.of([0.5, 1.0, 1.5, 2.0]).to_dict()
+        {'n': 4, 'mean': 1.25, 'std': 0.559, 'p90': 1.85, 'max': 2.0}
+        >>> ErrorStats.of([]).to_dict()["mean"] is None
+        True
+        """
         values = np.ravel(np.asarray(delta_e, dtype=float))
         if values.size == 0:
             nan = float("nan")

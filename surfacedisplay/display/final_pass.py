@@ -81,7 +81,15 @@ class FinalPassResult:
 
 
 def bayer_index(rows: ArrayLike, cols: ArrayLike) -> np.ndarray:
-    """8×8 Bayer index 0..63: bit-reverse of interleaved bits of (col ^ row) and row."""
+    """8×8 Bayer index 0..63: bit-reverse of interleaved bits of (col ^ row) and row.
+
+    Examples
+    --------
+    The top-left 2 × 2 block of the classic ordered-dither matrix:
+
+    >>> bayer_index(np.arange(2)[:, None], np.arange(2)[None, :]).tolist()
+    [[0, 32], [48, 16]]
+    """
     x = np.asarray(cols, dtype=np.int64) & 7
     y = np.asarray(rows, dtype=np.int64) & 7
     xc = x ^ y
@@ -104,6 +112,18 @@ def encode_counts(counts: np.ndarray, output_bits: int = 10, *, dither: bool | N
     -------
     numpy.ndarray
         (H, W, 3) uint16.
+
+    Examples
+    --------
+    The 11-bit maximum is the 10-bit maximum, and half of it rounds to 512.
+    At 8 bits the half-way value 127.5 has no code; ordered dithering shows
+    127 and 128 on alternate pixels, so the block's mean is 127.5:
+
+    >>> [encode_counts(np.full((1, 1, 3), counts))[0, 0].tolist() for counts in (2047.0, 1023.5)]
+    [[1023, 1023, 1023], [512, 512, 512]]
+    >>> codes = encode_counts(np.full((2, 2, 3), 1023.5), output_bits=8)
+    >>> codes[..., 0].tolist(), float(codes.mean())
+    ([[127, 128], [128, 127]], 127.5)
     """
     if not 1 <= int(output_bits) <= 16:
         raise InputError(f"final pass: output_bits must be 1..16, got {output_bits}")
@@ -140,6 +160,16 @@ def view_angles(
     -------
     (numpy.ndarray, numpy.ndarray)
         θ and φ in radians, shape (...).
+
+    Examples
+    --------
+    An eye 1 m in front of the screen centre and 1 m to its right sees it at
+    45° in the landscape direction:
+
+    >>> theta, phi = view_angles(np.zeros(3), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]),
+    ...                          np.array([1.0, 0.0, 1.0]))
+    >>> round(float(np.degrees(theta)), 4), round(float(np.degrees(phi)), 4)
+    (45.0, 0.0)
     """
     normal = np.asarray(screen_normal, dtype=float)
     x_axis = np.asarray(screen_x_axis, dtype=float)

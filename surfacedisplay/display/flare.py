@@ -103,6 +103,18 @@ class ScreenReflectance:
         Off-specular angle beyond which the lobe is zero (10°).
     diffuse_rho
         Lambertian reflectance (0.002).
+
+    Examples
+    --------
+    The paper's screen: the lobe is down to 10⁻³ at the 10° cutoff, and the
+    kernel integrates to the 1.1 % peak reflectance over the cone:
+
+    >>> screen = ScreenReflectance()
+    >>> round(float(screen.lobe(np.radians(10.0))), 6), float(screen.lobe(np.radians(10.5)))
+    (0.001, 0.0)
+    >>> delta, azimuth, weights = lobe_quadrature(screen)
+    >>> round(float(weights.sum()), 5)
+    0.011
     """
 
     specular_peak: float = 0.011
@@ -251,6 +263,14 @@ def mirror_directions(points_m: np.ndarray, screen_normal: np.ndarray, eye_m: np
         (3,) or (..., 3) unit normal, towards the observer's side.
     eye_m
         (3,) or (..., 3) eye position.
+
+    Examples
+    --------
+    An eye 45° above the screen normal sees the reflection of what lies 45°
+    below it:
+
+    >>> mirror_directions(np.zeros(3), np.array([0.0, 0.0, 1.0]), np.array([0.0, 1.0, 1.0])).round(4).tolist()
+    [0.0, -0.7071, 0.7071]
     """
     normal = _unit(screen_normal, "screen_normal")
     view = _unit(np.asarray(eye_m, dtype=float) - np.asarray(points_m, dtype=float), "eye − point")
@@ -279,6 +299,18 @@ def illuminance(lights: FlareLights, points_m: np.ndarray, surface_normal: np.nd
     """Illuminance (lux, times colour) at points from the light points: Eq. 2 of the paper, (..., K).
 
     ``E = Σ L_n (N_surf · I_n)(N_light · −I_n) / d_n² · (A/P)``.
+
+    Examples
+    --------
+    One light of 1000 cd/m² and 1 cm² facing the screen from 1 m gives
+    ``L A / d² = 0.1 lx``; the screen reflects ``ρ E / π`` of it diffusely:
+
+    >>> light = FlareLights(np.array([[0.0, 0.0, 1.0]]), np.array([0.0, 0.0, -1.0]), np.array([1000.0]), 1e-4)
+    >>> normal = np.array([0.0, 0.0, 1.0])
+    >>> round(float(illuminance(light, np.zeros(3), normal)[0]), 6)
+    0.1
+    >>> round(float(diffuse_flare(light, np.zeros(3), normal)[0]), 9), round(0.002 * 0.1 / np.pi, 9)
+    (6.3662e-05, 6.3662e-05)
     """
     _, cos_screen, solid_angle = _light_geometry(lights, points_m, surface_normal)
     return (lights.luminance_cd_m2 * solid_angle * cos_screen) @ lights.colours
@@ -413,6 +445,17 @@ def specular_flare_from_luminance(
     -------
     numpy.ndarray
         (..., K) with K = 1 when ``luminance_at`` returns (M,).
+
+    Examples
+    --------
+    A uniform surround of 100 cd/m² is reflected as 1.1 % of it, 1.1 cd/m²,
+    from any view (module docstring):
+
+    >>> surround = lambda origins, directions: np.full(len(origins), 100.0)
+    >>> normal = np.array([0.0, 0.0, 1.0])
+    >>> [round(float(specular_flare_from_luminance(surround, np.zeros(3), normal, eye)[0]), 4)
+    ...  for eye in (np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.5, 1.0]))]
+    [1.1, 1.1]
     """
     reflectance = reflectance or ScreenReflectance()
     points = np.asarray(points_m, dtype=float)

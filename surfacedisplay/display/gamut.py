@@ -43,6 +43,15 @@ class GamutPolicy(enum.StrEnum):
         ------
         InputError
             For an unknown name.
+
+        Examples
+        --------
+        >>> GamutPolicy.parse("Scale") is GamutPolicy.SCALE
+        True
+        >>> GamutPolicy.parse("squeeze")
+        Traceback (most recent call last):
+        ...
+        surfacedisplay.errors.InputError: gamut policy 'squeeze' is not one of: clip, scale
         """
         if isinstance(value, cls):
             return value
@@ -67,6 +76,11 @@ def out_of_gamut(scalars: np.ndarray, limit: np.ndarray | float) -> np.ndarray:
     -------
     numpy.ndarray
         (...,) bool.
+
+    Examples
+    --------
+    >>> out_of_gamut(np.array([[0.5, 0.5, 0.5], [1.2, 0.5, 0.1], [-0.1, 0.5, 0.5]]), 1.0).tolist()
+    [False, True, True]
     """
     scalars = np.asarray(scalars, dtype=float)
     limit = np.asarray(limit, dtype=float)[..., None]
@@ -97,6 +111,26 @@ def map_into_gamut(
     -------
     numpy.ndarray
         (..., 3) scalars inside the gamut (unchanged where already inside).
+
+    Examples
+    --------
+    A colour too bright in red: ``clip`` cuts red alone (the hue shifts),
+    ``scale`` scales all three down together (the chromaticity is kept):
+
+    >>> weights = np.array([0.2126, 0.7152, 0.0722])  # the Y row of sRGB's primaries
+    >>> bright = np.array([1.2, 0.6, 0.3])
+    >>> map_into_gamut(bright, 1.0, "clip", weights).round(4).tolist()
+    [1.0, 0.6, 0.3]
+    >>> map_into_gamut(bright, 1.0, "scale", weights).round(4).tolist()
+    [1.0, 0.5, 0.25]
+
+    A colour outside the primaries' triangle (negative red) moves towards the
+    neutral of the same luminance until red is 0, so its luminance is kept:
+
+    >>> saturated = np.array([-0.1, 0.5, 0.5])
+    >>> mapped = map_into_gamut(saturated, 1.0, "scale", weights)
+    >>> mapped.round(4).tolist(), round(float(mapped @ weights), 5), round(float(saturated @ weights), 5)
+    ([0.0, 0.473, 0.473], 0.37244, 0.37244)
     """
     policy = GamutPolicy.parse(policy)
     scalars = np.asarray(scalars, dtype=float)

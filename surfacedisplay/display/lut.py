@@ -54,6 +54,15 @@ def lut_from_samples(counts: np.ndarray, scalars: np.ndarray, size: int = LUT_SI
     -------
     numpy.ndarray
         (size,) scalars at counts 0..size-1.
+
+    Examples
+    --------
+    Three samples of a ramp: the LUT passes through them and, PCHIP being
+    monotone between monotone samples, stays within their range:
+
+    >>> lut = lut_from_samples([0.0, 1023.5, 2047.0], [0.0, 0.25, 1.0])
+    >>> lut.shape, float(lut[0]), float(lut[-1]), bool(np.all(np.diff(lut) >= 0))
+    ((2048,), 0.0, 1.0, True)
     """
     counts = np.ravel(np.asarray(counts, dtype=float))
     scalars = np.ravel(np.asarray(scalars, dtype=float))
@@ -81,6 +90,14 @@ def monotone_lut(lut: np.ndarray) -> np.ndarray:
     -------
     numpy.ndarray
         (N,) isotonic least-squares fit of ``lut`` plus ``STRICT_STEP`` per entry.
+
+    Examples
+    --------
+    A ramp that folds back (0.3 then 0.2) is replaced by the mean of the fold,
+    the least-squares increasing fit (pool-adjacent-violators):
+
+    >>> monotone_lut(np.array([0.0, 0.3, 0.2, 1.0])).round(6).tolist()
+    [0.0, 0.25, 0.25, 1.0]
     """
     lut = np.asarray(lut, dtype=float)
     fitted = isotonic_regression(lut, increasing=True).x
@@ -91,6 +108,14 @@ def lut_forward(lut: np.ndarray, counts: np.ndarray) -> np.ndarray:
     """Scalars at (fractional) counts by linear interpolation of ``lut``.
 
     Counts outside 0..N-1 are clamped.
+
+    Examples
+    --------
+    A gamma-2.2 panel gives 0.5^2.2 = 0.2176 of its maximum at half the counts:
+
+    >>> lut = (count_grid() / COUNT_MAX) ** 2.2
+    >>> lut_forward(lut, [-5.0, 1023.5, 2047.0]).round(4).tolist()
+    [0.0, 0.2176, 1.0]
     """
     lut = np.asarray(lut, dtype=float)
     return np.interp(np.asarray(counts, dtype=float), count_grid(lut.size), lut)
@@ -113,6 +138,19 @@ def lut_inverse(monotone: np.ndarray, scalars: np.ndarray) -> np.ndarray:
     -------
     numpy.ndarray
         Fractional counts in [0, N-1].
+
+    Examples
+    --------
+    On a gamma-2.2 LUT, half the maximum scalar needs 2047 · 0.5^(1/2.2) ≈ 1494
+    counts (the LUT is linear between its entries), and the forward LUT takes
+    the counts back to the scalars:
+
+    >>> lut = (count_grid() / COUNT_MAX) ** 2.2
+    >>> counts = lut_inverse(monotone_lut(lut), [0.0, 0.5, 1.0])
+    >>> counts.round(1).tolist(), round(COUNT_MAX * 0.5 ** (1 / 2.2), 1)
+    ([0.0, 1493.8, 2047.0], 1493.8)
+    >>> lut_forward(lut, counts).round(6).tolist()
+    [0.0, 0.5, 1.0]
     """
     monotone = np.asarray(monotone, dtype=float)
     return np.interp(np.asarray(scalars, dtype=float), monotone, count_grid(monotone.size))

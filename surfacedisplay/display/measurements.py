@@ -157,14 +157,31 @@ class MeasurementSet:
 
 
 def quantised_drive(values: ArrayLike, input_bits: int) -> tuple[float, float, float]:
-    """Drive levels rounded to the framebuffer's grid."""
+    """Drive levels rounded to the framebuffer's grid.
+
+    Examples
+    --------
+    At 8 bits 0.5 becomes 128/255; values outside [0, 1] are clipped first:
+
+    >>> quantised_drive([0.5, 1.2, -0.1], 8) == (128 / 255, 1.0, 0.0)
+    True
+    """
     levels = (1 << int(input_bits)) - 1
     array = np.round(np.clip(np.asarray(values, dtype=float), 0.0, 1.0) * levels) / levels
     return (float(array[0]), float(array[1]), float(array[2]))
 
 
 def sweep_views(angles_deg: Iterable[float]) -> list[tuple[float, float]]:
-    """(θ, φ) of a landscape and a portrait sweep over signed angles (on axis once)."""
+    """(θ, φ) of a landscape and a portrait sweep over signed angles (on axis once).
+
+    Examples
+    --------
+    ±30° gives the on-axis view and four views 30° off it, at φ = −90°, 0°,
+    90° and 180°:
+
+    >>> [(round(math.degrees(theta)), round(math.degrees(phi))) for theta, phi in sweep_views([-30.0, 0.0, 30.0])]
+    [(30, -90), (0, 0), (30, 0), (30, 90), (30, 180)]
+    """
     views: list[tuple[float, float]] = [(0.0, 0.0)]
     for angle in angles_deg:
         alpha = math.radians(float(angle))

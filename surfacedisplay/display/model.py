@@ -84,6 +84,44 @@ class DisplayModel:
         On-axis peak as a fraction of the panel's maximum (0 < headroom ≤ 1).
     gamut_policy
         ``"clip"`` or ``"scale"`` (see :mod:`surfacedisplay.display.gamut`).
+
+    Examples
+    --------
+    A 400 cd/m² panel with sRGB primaries, gamma-2.2 LUTs, no black and no
+    fall-off. Full counts give its white, (0.9505, 1, 1.089) · 400:
+
+    >>> from surfacedisplay.display.lut import COUNT_MAX, count_grid
+    >>> lut = np.stack([(count_grid() / COUNT_MAX) ** 2.2] * 3)
+    >>> srgb = 400.0 * np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]])
+    >>> panel = DisplayModel(lut, srgb, AngularQuadric.constant(np.zeros(3)), FalloffModel.none(), headroom=1.0)
+    >>> panel.counts_to_xyz(np.full(3, 2047.0)).round(2).tolist()
+    [380.2, 400.0, 435.6]
+
+    Keeping ImpastoR's 320 of 400 cd/m² (section 3.4) is a headroom of 0.8.
+    The inverse then reproduces a grey of 80 cd/m², and flags the panel's
+    full red, which is beyond the 0.8 kept, clipping it to 0.8:
+
+    >>> model = panel.with_peak_luminance(320.0)
+    >>> model.headroom, model.peak_white_xyz().round(2).tolist()
+    (0.8, [304.16, 320.0, 348.48])
+    >>> grey, red = 80.0 * np.array([0.9505, 1.0, 1.089]), srgb[:, 0]
+    >>> inverse = model.xyz_to_counts(np.stack([grey, red]))
+    >>> model.counts_to_xyz(inverse.counts[0]).round(2).tolist(), inverse.out_of_gamut.tolist()
+    ([76.04, 80.0, 87.12], [False, True])
+    >>> inverse.drive_scalars[1].round(4).tolist()
+    [0.8, 0.0, 0.0]
+
+    With a fall-off ``1 - 0.5 u²`` the panel is 1 − 0.5 (π/6)² = 0.863 as
+    bright 30° off axis; the drive is raised by 1/0.863 and the grey seen from
+    there is still 80 cd/m²:
+
+    >>> falloff = FalloffModel(AngularQuadric(np.array([1.0, 0.0, 0.0, -0.5, 0.0])))
+    >>> tilted = model.with_settings(falloff=falloff)
+    >>> inverse = tilted.xyz_to_counts(grey, np.radians(30.0), 0.0)
+    >>> inverse.drive_scalars.round(4).tolist()
+    [0.2318, 0.2318, 0.2318]
+    >>> tilted.counts_to_xyz(inverse.counts, np.radians(30.0), 0.0).round(2).tolist()
+    [76.04, 80.0, 87.12]
     """
 
     lut: np.ndarray
@@ -172,7 +210,7 @@ class DisplayModel:
         -----
         The headroom is the fraction of the range above black that is used:
         ``(peak - black) / (white - black)``; a peak at full white keeps
-        headroom 1.
+        headroom 1. See the class's examples.
         """
         black_y = float(self.black_xyz()[1])
         white_y = black_y + float(self.luminance_weights.sum())
