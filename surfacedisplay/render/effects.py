@@ -88,6 +88,21 @@ def scene_effects(scene: EffectScene) -> frozenset[Effect]:
     Returns
     -------
     frozenset of Effect
+
+    Examples
+    --------
+    The shipped ColorChecker is matte and flat: lit and diffuse only, so its
+    image does not follow the head. The gloss sweep's α run from 0.005 to 0.3,
+    inside the hybrid's range, so both specular paths and the blend are used;
+    with the booth off nothing is drawn:
+
+    >>> from surfacedisplay.render.scene import load_scene
+    >>> sorted(effect.value for effect in scene_effects(load_scene("colorchecker")))
+    ['DIFFUSE', 'LIGHT_ON']
+    >>> sorted(effect.value for effect in scene_effects(load_scene("gloss_sweep")))
+    ['BROAD_LOBES', 'DIFFUSE', 'HYBRID', 'LIGHT_ON', 'NARROW_LOBES', 'SPECULAR', 'TRACKED_VIEW']
+    >>> scene_effects(load_scene("colorchecker", source="off"))
+    frozenset()
     """
     if scene.source.is_off:
         return frozenset()

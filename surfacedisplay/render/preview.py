@@ -25,6 +25,15 @@ def preview_srgb(xyz: np.ndarray, white_y_cd_m2: float) -> np.ndarray:
     -------
     numpy.ndarray
         (H, W, 3) uint8.
+
+    Examples
+    --------
+    The white at ``white_y_cd_m2`` is 255; an 18 % grey of it is sRGB 118
+    (IEC 61966-2-1: 1.055 · 0.18^(1/2.4) − 0.055 = 0.4614 of 255):
+
+    >>> d65 = np.array([0.9505, 1.0, 1.089])
+    >>> preview_srgb(np.stack([100.0 * d65, 18.0 * d65])[None], 100.0).tolist()
+    [[[255, 255, 255], [118, 118, 118]]]
     """
     import colour  # noqa: PLC0415 - heavy: colour-science 0.4.7 loads matplotlib.pyplot when imported (seconds)
 

@@ -340,6 +340,11 @@ def effective_sample_size(values: np.ndarray) -> np.ndarray:
     numpy.ndarray
         (...) in [0, N]: N when all values are equal, 1 when one value carries
         everything, 0 when all are 0.
+
+    Examples
+    --------
+    >>> effective_sample_size(np.array([[1.0, 1.0, 1.0, 1.0], [4.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])).tolist()
+    [4.0, 1.0, 0.0]
     """
     values = np.asarray(values, dtype=float)
     scale = np.max(np.abs(values), axis=-1, keepdims=True)
@@ -385,6 +390,27 @@ def hybrid_weight(
     surfacedisplay.errors.InputError
         A non-finite estimate or error, a negative error, an effective sample
         size outside [0, N], or N < 1.
+
+    Examples
+    --------
+    Three pixels with α = 0.001, 0.1 and 0.6 and limits (0.002, 0.5): below
+    the lower limit the weight is 1 (FIS alone), above the upper one 0
+    (median cut alone). Between them it is 0 where the two estimates agree
+    within FIS's error, and near 1 where median cut is off by far more than
+    FIS's error:
+
+    >>> alpha = np.array([0.001, 0.1, 0.6])
+    >>> ones, zeros, all_hit = np.ones(3), np.zeros(3), np.full(3, 32.0)
+    >>> hybrid_weight(ones, ones, zeros, zeros, all_hit, 32, alpha, 0.002, 0.5).tolist()
+    [1.0, 0.0, 0.0]
+    >>> hybrid_weight(2.0 * ones, ones, np.full(3, 0.01), zeros, all_hit, 32, alpha, 0.002, 0.5).round(4).tolist()
+    [1.0, 0.9999, 0.0]
+
+    FIS whose samples all missed the light median cut sees (effective sample
+    size 0) is not trusted:
+
+    >>> float(hybrid_weight([2.0], [0.0], [0.0], [0.0], [0.0], 32, np.array([0.1]), 0.002, 0.5)[0])
+    0.0
     """
     if int(fis_samples) != fis_samples or fis_samples < 1:
         raise InputError(f"hybrid_weight: fis_samples must be a positive integer, got {fis_samples!r}")
@@ -549,5 +575,23 @@ def render(scene: Scene) -> np.ndarray:
     numpy.ndarray
         (H, W, 3) float64 absolute CIE 1931 XYZ (Y in cd/m²) of the surface as
         the observer sees it, one pixel per surface texel (row 0 at the top).
+
+    Examples
+    --------
+    A 2 × 2 mm matte grey of reflectance 0.5 in the shipped ColorChecker
+    scene (D65 booth) is a Lambertian surface: its luminance is ρ E / π, E
+    summed over every texel of the light image, which the 32 median-cut
+    lights reproduce within 1 %:
+
+    >>> from surfacedisplay.lighting.booth import illuminance_lx
+    >>> from surfacedisplay.render.scene import load_scene
+    >>> from surfacedisplay.render.surfaces import uniform
+    >>> chart = load_scene("colorchecker")
+    >>> scene = chart.with_(surface=uniform(chart.basis, 0.5, pixels=(2, 2), size_m=(0.002, 0.002)))
+    >>> luminance = render(scene)[0, 0, 1]
+    >>> point, normal, light = scene.surface_points_m[0, 0], scene.normals_world[0, 0], scene.source
+    >>> e_lx = illuminance_lx(light.luminance_cd_m2, light.plane, point, normal)
+    >>> bool(abs(luminance / (0.5 * e_lx / np.pi) - 1.0) < 0.01)
+    True
     """
     return render_components(scene).xyz

@@ -248,7 +248,13 @@ def resolve_scene_path(path: str | Path) -> Path:
 
 
 def shipped_scenes() -> tuple[str, ...]:
-    """Names of the scenes shipped as package data."""
+    """Names of the scenes shipped as package data.
+
+    Examples
+    --------
+    >>> shipped_scenes()
+    ('colorchecker', 'gloss_sweep', 'impasto')
+    """
     folder = resources.files("surfacedisplay.render") / "scenes"
     return tuple(sorted(entry.name[:-5] for entry in folder.iterdir() if entry.name.endswith(".yaml")))
 

@@ -52,6 +52,19 @@ def colorchecker(
     -------
     MaterialMaps
         ρ_s = 0, α = 1, flat.
+
+    Examples
+    --------
+    Patch 19 of the chart (bottom left) is its white, about 0.9 in every
+    channel, patch 24 (bottom right) its black, about 0.03; on 6 × 4 texels
+    each texel is one patch:
+
+    >>> from surfacedisplay.spectral import ChannelBasis
+    >>> chart = colorchecker(ChannelBasis.default(3), pixels=(6, 4))
+    >>> chart.shape, chart.has_relief
+    ((4, 6), False)
+    >>> chart.rho_d[3, 0].round(1).tolist(), chart.rho_d[3, 5].round(1).tolist()
+    ([0.9, 0.9, 0.9], [0.0, 0.0, 0.0])
     """
     w, h = _check_pixels(pixels)
     _, spectra = datasets.reflectances(chart)
@@ -88,6 +101,13 @@ def gloss_samples(
     Returns
     -------
     MaterialMaps
+
+    Examples
+    --------
+    >>> from surfacedisplay.spectral import ChannelBasis
+    >>> samples = gloss_samples(ChannelBasis.default(3), pixels=(10, 2))
+    >>> samples.alpha[0].tolist()
+    [0.005, 0.005, 0.01, 0.01, 0.03, 0.03, 0.1, 0.1, 0.3, 0.3]
     """
     w, h = _check_pixels(pixels)
     alphas = tuple(float(a) for a in alphas)
