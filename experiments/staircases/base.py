@@ -97,7 +97,17 @@ def procedure_from_dict(data: Mapping[str, Any]) -> Procedure:
 
 
 def rng_to_state(rng: np.random.Generator) -> dict[str, Any]:
-    """The JSON-able state of a numpy generator (its bit generator's state dict)."""
+    """The JSON-able state of a numpy generator (its bit generator's state dict).
+
+    Examples
+    --------
+    A generator restored from its state draws what the original draws next:
+
+    >>> rng = np.random.default_rng(7)
+    >>> copy = rng_from_state(rng_to_state(rng))
+    >>> bool(rng.random() == copy.random())
+    True
+    """
     return dict(rng.bit_generator.state)
 
 

@@ -37,6 +37,13 @@ def mean_of_last_reversals(
     ------
     InputError
         When there are no reversals or ``last`` is not a positive count.
+
+    Examples
+    --------
+    >>> mean_of_last_reversals([2.0, 4.0, 6.0, 8.0], last=2)
+    7.0
+    >>> round(mean_of_last_reversals([1.0, 10.0, 100.0], geometric=True), 6)
+    10.0
     """
     values = np.asarray(reversal_intensities, dtype=float)
     if values.size == 0:
@@ -117,6 +124,21 @@ def fit_psychometric(
     -------
     PsychometricFit
         The fit.
+
+    Examples
+    --------
+    Answers that follow a 2AFC Weibull (200 trials per level, the expected
+    number of them correct, to the nearest trial) give back its threshold and
+    slope:
+
+    >>> from experiments.staircases.psychometric import FUNCTIONS
+    >>> levels = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
+    >>> p = FUNCTIONS.get("weibull")(levels, threshold=3.0, slope=3.0, guess=0.5, lapse=0.0)
+    >>> intensities = np.repeat(levels, 200)
+    >>> responses = np.concatenate([np.arange(200) < round(200 * float(q)) for q in p])
+    >>> fit = fit_psychometric(intensities, responses)
+    >>> round(fit.threshold, 1), round(fit.parameters["slope"], 1), fit.free
+    (3.0, 3.0, ('threshold', 'slope'))
     """
     fn = psychometric.FUNCTIONS.get(function)
     x, y = _check_data(intensities, responses)

@@ -39,6 +39,21 @@ class Interleaved:
         ``'random'`` or ``'sequential'``.
     seed
         Seed of the generator of the ``random`` order.
+
+    Examples
+    --------
+    Two two-trial staircases taken in turn:
+
+    >>> from experiments.staircases.updown import UpDown
+    >>> low = UpDown(start=1.0, step_sizes=[0.1], step_type="lin", n_trials=2, stop="or")
+    >>> high = UpDown(start=5.0, step_sizes=[1.0], step_type="lin", n_trials=2, stop="or")
+    >>> runs = Interleaved({"low": low, "high": high}, order="sequential")
+    >>> while not runs.finished:
+    ...     print(runs.select(), runs.intensity, runs.update(True))
+    low 1.0 low
+    high 5.0 high
+    low 0.9 low
+    high 4.0 high
     """
 
     kind = "interleaved"

@@ -22,7 +22,13 @@ PROCEDURE_TYPES: Registry[Callable[[dict[str, Any], Seed], Procedure]] = Registr
 
 
 def grid(value: Any) -> list[float] | float:
-    """A grid from a list, a ``{start, stop, step}`` range (inclusive) or a scalar."""
+    """A grid from a list, a ``{start, stop, step}`` range (inclusive) or a scalar.
+
+    Examples
+    --------
+    >>> grid({"start": 0.0, "stop": 1.0, "step": 0.25}), grid([1, 2]), grid(3)
+    ([0.0, 0.25, 0.5, 0.75, 1.0], [1.0, 2.0], 3.0)
+    """
     if isinstance(value, Mapping):
         start, stop, step = float(value["start"]), float(value["stop"]), float(value["step"])
         if stop < start:

@@ -48,6 +48,29 @@ class PsychometricFunction:
         The parameter that is the threshold (location) of the function.
     description
         One line for listings.
+
+    Examples
+    --------
+    At its threshold the Weibull is ``1 − δ − (1 − γ − δ)/e`` whatever the
+    slope: 0.8161 for two-alternative forced choice (γ = 0.5, δ = 0), the
+    "81.6 % correct" of the QUEST literature (Watson & Pelli 1983). A logistic
+    or a cumulative normal is half-way between its asymptotes at its
+    location:
+
+    >>> weibull = FUNCTIONS.get("weibull")
+    >>> round(float(weibull(2.0, threshold=2.0, slope=3.5, guess=0.5, lapse=0.0)), 4), round(1 - 0.5 / np.e, 4)
+    (0.8161, 0.8161)
+    >>> round(float(FUNCTIONS.get("logistic")(1.0, threshold=1.0, slope=3.0, guess=0.5, lapse=0.02)), 4)
+    0.74
+    >>> round(float(FUNCTIONS.get("norm_cdf")(0.3, mean=0.3, sd=0.1, guess=0.0, lapse=0.0)), 4)
+    0.5
+
+    Parameters are checked by name:
+
+    >>> weibull(2.0, threshold=2.0, slope=3.5)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    surfacedisplay.errors.InputError: psychometric function 'weibull' takes ...; missing guess, lapse
     """
 
     name: str

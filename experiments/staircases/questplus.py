@@ -64,6 +64,23 @@ class QuestPlus:
         Trials after which the procedure is finished.
     estimate
         ``'mean'`` or ``'mode'``: how :meth:`estimate` summarises the posterior.
+
+    Examples
+    --------
+    A simulated 2AFC observer whose threshold is −20 dB (Weibull in dB, the
+    form of Watson's examples), 64 trials over thresholds −40..0 dB: the
+    posterior's mode is the observer's threshold and its mean lies within
+    half a dB of it:
+
+    >>> from experiments.staircases.psychometric import FUNCTIONS
+    >>> observer = lambda db: float(FUNCTIONS.get("weibull_db")(db, threshold=-20.0, slope=3.5, guess=0.5, lapse=0.02))
+    >>> quest = QuestPlus(intensities=np.arange(-40.0, 1.0), n_trials=64,
+    ...                   parameters={"threshold": np.arange(-40.0, 1.0), "slope": 3.5, "guess": 0.5, "lapse": 0.02})
+    >>> rng = np.random.default_rng(0)
+    >>> while not quest.finished:
+    ...     quest.update(rng.random() < observer(quest.intensity))
+    >>> quest.estimate("mode")["threshold"], round(quest.threshold)
+    (-20.0, -20)
     """
 
     kind = "quest_plus"

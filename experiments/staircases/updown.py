@@ -98,6 +98,36 @@ class UpDown:
         The level of each trial that caused a reversal.
     reversal_trials : list of int
         The 0-based index of each trial that caused a reversal.
+
+    Examples
+    --------
+    A 1-up/2-down staircase in linear steps of 2, fed fixed answers: 1-up/1-down
+    until the first reversal (rule 2), then two right answers in a row to go
+    down and one wrong one to go up:
+
+    >>> staircase = UpDown(start=10.0, step_sizes=[2.0], step_type="lin", n_up=1, n_down=2, n_trials=8, stop="or")
+    >>> for correct in (True, True, True, False, True, True, False, False):
+    ...     staircase.update(correct)
+    >>> staircase.intensities
+    [10.0, 8.0, 6.0, 4.0, 6.0, 6.0, 4.0, 6.0]
+    >>> staircase.reversal_intensities, staircase.intensity, staircase.finished
+    ([4.0, 6.0, 4.0], 8.0, True)
+
+    1-up/2-down converges on the level answered correctly with probability
+    √0.5 = 70.7 % (Levitt 1971), where two correct answers in a row are as
+    likely as not. A simulated observer whose proportion correct is a
+    cumulative normal (mean 0.5, SD 0.2) is answered at about that rate at
+    the mean of the staircase's reversals:
+
+    >>> import numpy as np
+    >>> from experiments.staircases.psychometric import FUNCTIONS
+    >>> p_correct = lambda level: float(FUNCTIONS.get("norm_cdf")(level, mean=0.5, sd=0.2, guess=0.0, lapse=0.0))
+    >>> rng = np.random.default_rng(0)
+    >>> staircase = UpDown(start=1.0, step_sizes=[0.05], step_type="lin", n_up=1, n_down=2, n_trials=2000)
+    >>> while not staircase.finished:
+    ...     staircase.update(rng.random() < p_correct(staircase.intensity))
+    >>> round(p_correct(staircase.mean_of_reversals()), 2), round(0.5**0.5, 3)
+    (0.71, 0.707)
     """
 
     kind = "updown"
@@ -187,6 +217,15 @@ class UpDown:
             As for :class:`UpDown`.
         **kwargs
             Other :class:`UpDown` parameters (stopping rule, bounds).
+
+        Examples
+        --------
+        For 75 % correct the up step is three times the down step, so that
+        0.75 · down = 0.25 · up (Kaernbach 1991):
+
+        >>> staircase = UpDown.weighted(start=10.0, step_size=1.0, target=0.75, n_trials=20, stop="or")
+        >>> staircase.step_sizes, staircase.step_sizes_down
+        ([3.0], [1.0])
         """
         if not 0.0 < float(target) < 1.0:
             raise InputError(f"target: must be in (0, 1), got {target!r}")
@@ -312,6 +351,16 @@ class UpDown:
         ------
         InputError
             When there are no reversals to average.
+
+        Examples
+        --------
+        A dB staircase averages its reversal levels geometrically:
+
+        >>> staircase = UpDown(start=1.0, step_sizes=[20.0], n_up=1, n_down=1, n_trials=3, stop="or")
+        >>> for correct in (True, False, True):
+        ...     staircase.update(correct)
+        >>> staircase.reversal_intensities, round(staircase.mean_of_reversals(), 4)
+        ([0.1, 1.0], 0.3162)
         """
         return mean_of_last_reversals(
             self.reversal_intensities, last, geometric=self.step_type != "lin"
