@@ -49,6 +49,22 @@ def parse_chromaticity(text: str, what: str) -> np.ndarray:
     ------
     InputError
         When it is neither two finite numbers nor a known name, or names no light.
+
+    Examples
+    --------
+    Numbers, a CIE illuminant, or a booth source (``tungsten`` is CIE A,
+    u′v′ = (0.2560, 0.5243), CIE 15:2004):
+
+    >>> parse_chromaticity("0.2105, 0.4737", "white").tolist()
+    [0.2105, 0.4737]
+    >>> parse_chromaticity("tungsten", "white").round(4).tolist() == parse_chromaticity("A", "white").round(4).tolist()
+    True
+    >>> parse_chromaticity("tungsten", "white").round(4).tolist()
+    [0.256, 0.5243]
+    >>> parse_chromaticity("off", "white")
+    Traceback (most recent call last):
+    ...
+    surfacedisplay.errors.InputError: white: 'off' is no light and has no chromaticity
     """
     text = str(text).strip()
     parts = text.split(",")

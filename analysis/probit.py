@@ -49,6 +49,24 @@ def fit_probit(x: np.ndarray, y: np.ndarray, weights: np.ndarray | None = None) 
     ------
     InputError
         When a row's levels do not vary.
+
+    Examples
+    --------
+    "Test glossier" 15.87 %, 50 % and 84.13 % of the time at levels 0, 1, 2 is
+    Φ((x − 1)/1), since Φ(±1) = 0.5 ± 0.3413 (weights count the trials):
+
+    >>> x = np.array([0.0, 0.0, 1.0, 1.0, 2.0, 2.0])
+    >>> y = np.array([1.0, 0.0, 1.0, 0.0, 1.0, 0.0])
+    >>> pse, sigma = fit_probit(x, y, weights=np.array([1587, 8413, 5000, 5000, 8413, 1587]))
+    >>> round(float(pse), 4), round(float(sigma), 3)
+    (1.0, 1.0)
+
+    Rows are fitted at once (here two resamples, the second shifted by 1):
+
+    >>> levels = np.stack([np.arange(6.0), np.arange(6.0) + 1.0])
+    >>> answers = np.array([[0.0, 0.0, 1.0, 0.0, 1.0, 1.0]] * 2)
+    >>> [round(float(v), 4) for v in fit_probit(levels, answers)[0]]
+    [2.5, 3.5]
     """
     from scipy.special import ndtr  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
@@ -101,7 +119,15 @@ def fit_probit(x: np.ndarray, y: np.ndarray, weights: np.ndarray | None = None) 
 
 
 def log_likelihood(x: np.ndarray, y: np.ndarray, pse: float, sigma: float) -> float:
-    """Log-likelihood of answers under ``Φ((x − pse)/σ)`` (for checks and reports)."""
+    """Log-likelihood of answers under ``Φ((x − pse)/σ)`` (for checks and reports).
+
+    Examples
+    --------
+    At the PSE either answer has probability ½:
+
+    >>> round(log_likelihood(np.array([1.0, 1.0]), np.array([1.0, 0.0]), 1.0, 0.5), 6), round(float(2 * np.log(0.5)), 6)
+    (-1.386294, -1.386294)
+    """
     from scipy.special import log_ndtr  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
     eta = (np.asarray(x, dtype=float) - pse) / sigma
@@ -134,6 +160,20 @@ def bootstrap_probit(x: np.ndarray, y: np.ndarray, n_resamples: int = 2000, conf
         ``sigma_high``, ``n_trials``; with ``draws`` also the (n_resamples,)
         bootstrap PSEs (a resample whose levels do not vary, possible with
         very few trials, repeats the point estimate).
+
+    Examples
+    --------
+    100 trials at each of three levels, answered "glossier" 16, 50 and 84
+    times: the PSE is the middle level, σ about 1 (Φ(1) = 0.84), and the
+    interval brackets the PSE:
+
+    >>> x = np.repeat([0.0, 1.0, 2.0], 100)
+    >>> y = np.concatenate([np.arange(100) < 16, np.arange(100) < 50, np.arange(100) < 84]).astype(float)
+    >>> summary = bootstrap_probit(x, y, n_resamples=200)
+    >>> round(summary["pse"], 4), round(summary["sigma"], 2), summary["n_trials"]
+    (1.0, 1.01, 300)
+    >>> summary["pse_low"] < summary["pse"] < summary["pse_high"]
+    True
     """
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)

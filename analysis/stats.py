@@ -68,6 +68,13 @@ def bootstrap_mean_ci(values: Sequence[float], confidence: float = 0.95, n_resam
     tuple of float
         (low, high); both equal the value when there is a single subject's
         value or no spread.
+
+    Examples
+    --------
+    >>> [round(bound, 4) for bound in bootstrap_mean_ci([1.0, 2.0, 3.0, 4.0, 5.0])]
+    [1.8, 4.2]
+    >>> bootstrap_mean_ci([2.0])
+    (2.0, 2.0)
     """
     from scipy import stats  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
@@ -109,6 +116,17 @@ def bootstrap_mean_2d(points: np.ndarray, confidence: float = 0.95, n_resamples:
     Returns
     -------
     Bootstrap2D
+
+    Examples
+    --------
+    Three subjects' white points on a line: the interval of each coordinate
+    spans the subjects, and u′ and v′ vary together (equal covariances):
+
+    >>> boot = bootstrap_mean_2d(np.array([[0.20, 0.46], [0.21, 0.47], [0.22, 0.48]]))
+    >>> boot.mean.round(4).tolist(), boot.low.round(4).tolist(), boot.high.round(4).tolist()
+    ([0.21, 0.47], [0.2, 0.46], [0.22, 0.48])
+    >>> bool(np.isclose(boot.covariance[0, 1], boot.covariance[0, 0]))
+    True
     """
     from scipy import stats  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
@@ -145,6 +163,19 @@ def ellipse_axes(covariance: np.ndarray, confidence: float = 0.95) -> tuple[floa
     -------
     tuple of float
         ``(width, height, angle_deg)`` as :class:`matplotlib.patches.Ellipse` takes them.
+
+    Examples
+    --------
+    The 95 % quantile of χ² with two degrees of freedom is −2 ln 0.05 = 5.991,
+    so for variances 4 and 1 the full axes are 2 √(5.991 · 4) and 2 √5.991;
+    the major axis lies along the larger variance (the angle is defined
+    modulo 180°):
+
+    >>> width, height, angle = ellipse_axes(np.diag([4.0, 1.0]))
+    >>> round(width, 4), round(height, 4), round(float(2 * np.sqrt(-2 * np.log(0.05) * 4)), 4)
+    (9.791, 4.8955, 9.791)
+    >>> round(angle % 180.0, 4), round(ellipse_axes(np.diag([1.0, 4.0]))[2] % 180.0, 4)
+    (0.0, 90.0)
     """
     from scipy import stats  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 
@@ -318,6 +349,23 @@ def rm_anova(frame, dv: str, subject: str, factors: Sequence[str]) -> list[Anova
     InputError
         With fewer than two subjects, a factor with a single level, or a
         subject missing a cell.
+
+    Examples
+    --------
+    Four subjects' degree of adaptation under two sources. With two levels
+    F equals the square of the paired t (scipy's ``ttest_rel``):
+
+    >>> import pandas as pd
+    >>> from scipy import stats
+    >>> frame = pd.DataFrame({"subject": ["s1", "s2", "s3", "s4"] * 2, "light": ["A"] * 4 + ["D65"] * 4,
+    ...                       "D": [0.6, 0.5, 0.7, 0.55, 0.8, 0.8, 0.9, 0.85]})
+    >>> (effect,) = rm_anova(frame, "D", "subject", ["light"])
+    >>> effect.effect, effect.df_effect, effect.df_error, round(effect.f, 4)
+    ('light', 1.0, 3.0, 75.0)
+    >>> round(float(stats.ttest_rel(frame.D[:4], frame.D[4:]).statistic ** 2), 4), round(effect.p, 4)
+    (75.0, 0.0032)
+    >>> {cell: round(mean, 4) for cell, mean in cell_means(frame, "D", ["light"]).items()}
+    {('A',): 0.5875, ('D65',): 0.8375}
     """
     from scipy import stats  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
 

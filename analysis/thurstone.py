@@ -25,6 +25,24 @@ def thurstone_case_v(counts: np.ndarray) -> np.ndarray:
     ------
     InputError
         When the comparisons do not connect every stimulus.
+
+    Examples
+    --------
+    ``counts[i, j]`` is how often i was chosen over j. Chosen 75 times in 100,
+    the first stimulus is Φ⁻¹(0.75) = 0.6745 above the second:
+
+    >>> thurstone_case_v(np.array([[0, 75], [25, 0]])).round(4).tolist()
+    [0.0, -0.6745]
+
+    Choices drawn from scale values 0, −0.5, −1 (proportions Φ(0.5) = 0.6915
+    and Φ(1) = 0.8413, 10 000 per pair) give them back; a unanimous 10 to 0
+    counts as 10.5 to 0.5, Φ⁻¹(10.5/11) = 1.69 apart:
+
+    >>> counts = np.array([[0, 6915, 8413], [3085, 0, 6915], [1587, 3085, 0]])
+    >>> thurstone_case_v(counts).round(3).tolist()
+    [0.0, -0.5, -1.0]
+    >>> thurstone_case_v(np.array([[0, 10], [0, 0]])).round(2).tolist()
+    [0.0, -1.69]
     """
     from scipy.optimize import minimize  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
     from scipy.sparse.csgraph import connected_components  # noqa: PLC0415 - heavy dependency (scipy), loaded on first use
