@@ -53,7 +53,8 @@ def _check_values(values: np.ndarray, name: str) -> np.ndarray:
     # Round-off below zero (-1e-16 in published tables) is tolerated and clipped.
     tolerance = NEGATIVE_TOLERANCE * max(1.0, float(np.abs(values).max()))
     if np.any(values < -tolerance):
-        where = np.unravel_index(int(np.argmin(values)), values.shape)
+        # Python ints: the message must not depend on numpy's print options (colour-science sets legacy ones)
+        where = tuple(int(i) for i in np.unravel_index(int(np.argmin(values)), values.shape))
         raise InputError(f"{name}: negative spectral value {values[where]:.6g} at index {where}")
     return np.clip(values, 0.0, None)
 

@@ -43,6 +43,17 @@ def test_bad_spectra_are_refused(values, match):
         as_spectrum(values)
 
 
+def test_negative_value_message_does_not_depend_on_numpy_print_options():
+    # colour-science sets numpy's legacy print options when imported; the message must read the same without them
+    import colour  # noqa: F401, PLC0415 - imported first, so that its print options are set before the test's own
+
+    values = np.ones((2, 81))
+    values[1, 3] = -0.5
+    with np.printoptions(legacy=False), pytest.raises(InputError) as caught:
+        as_spectrum(values, name="reflectance")
+    assert str(caught.value) == "reflectance: negative spectral value -0.5 at index (1, 3)"
+
+
 def test_wavelengths_must_increase():
     with pytest.raises(InputError, match="strictly increasing"):
         as_spectrum([0.1, 0.2, 0.3], [500.0, 450.0, 600.0])
