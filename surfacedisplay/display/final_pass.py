@@ -213,6 +213,25 @@ def final_pass(
         Override of the dithering default (on below 10 bits).
     gamut_policy
         Override of the model's policy.
+
+    Examples
+    --------
+    On a 400 cd/m² sRGB panel (gamma 2.2, no black, headroom 0.8) with 1.1
+    cd/m² of grey flare: the panel emits the target less the flare, so that
+    the two add up to the 80 cd/m² grey asked for; a target of 0.5 cd/m² is
+    darker than the flare alone and is reported short by 0.6 cd/m²:
+
+    >>> from surfacedisplay.display.angular import AngularQuadric, FalloffModel
+    >>> from surfacedisplay.display.lut import count_grid
+    >>> lut = np.stack([(count_grid() / COUNT_MAX) ** 2.2] * 3)
+    >>> srgb = 400.0 * np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]])
+    >>> model = DisplayModel(lut, srgb, AngularQuadric.constant(np.zeros(3)), FalloffModel.none())
+    >>> d65 = np.array([0.9505, 1.0, 1.089])
+    >>> result = final_pass(np.stack([80.0 * d65, 0.5 * d65])[None], 0.0, 0.0, model, flare_xyz=1.1 * d65)
+    >>> (model.counts_to_xyz(result.counts[0, 0]) + 1.1 * d65).round(2).tolist()
+    [76.04, 80.0, 87.12]
+    >>> result.deficit_mask.tolist(), round(result.summary()["max_flare_deficit_cd_m2"], 4)
+    ([[False, True]], 0.6)
     """
     xyz = np.asarray(xyz_target, dtype=float)
     if xyz.ndim != 3 or xyz.shape[-1] != 3:

@@ -96,6 +96,16 @@ class Frame:
     rotation
         (3, 3) whose columns are the frame's x, y, z axes in world
         coordinates (a proper rotation: orthonormal, determinant +1).
+
+    Examples
+    --------
+    A frame 1 m up, turned 90° about z so that its x axis is world +y:
+
+    >>> frame = Frame(np.array([0.0, 1.0, 0.0]), np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]))
+    >>> frame.points_to_world(np.array([1.0, 0.0, 0.0])).tolist()
+    [0.0, 2.0, 0.0]
+    >>> frame.points_from_world(frame.points_to_world(np.array([0.2, 0.3, 0.4]))).round(6).tolist()
+    [0.2, 0.3, 0.4]
     """
 
     origin_m: np.ndarray

@@ -90,6 +90,12 @@ class LightPlane:
     ([True, False, False], [1.0, 0.0, 0.0])
     >>> hit.a.tolist(), hit.b.tolist(), hit.inside.tolist()
     ([0.5, -1.0, -1.0], [0.5, -1.0, -1.0], [True, False, False])
+
+    Eq. 8 inverts the mapping of unit coordinates to points on the plane:
+
+    >>> corner = light.point_at(1.0, 0.25)
+    >>> corner.round(4).tolist(), [round(float(v), 6) for v in light.coordinates(corner)]
+    ([0.3, 1.0, -0.15], [1.0, 0.25])
     """
 
     origin_tl_m: np.ndarray
