@@ -7,16 +7,17 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from experiments.protocol import Protocol
 from experiments.responses.base import ResponseSource
 from experiments.responses.devices import open_device
-from experiments.responses.simulated import SimulatedResponder, task_observer
-from experiments.session.hardware import load_hardware
+from experiments.responses.simulated import Policy, SimulatedResponder, TwinResponder, task_observer
 from experiments.session.presenter import PRESENTERS, Presenter, PresenterContext, SimulatedPresenter
 from experiments.session.progress import Progress
 from experiments.session.runner import SessionResult, draw_seed, run_session
 from experiments.storage import SessionStore
+from surfacedisplay.devices.lab_file import load_lab_file
 from surfacedisplay.errors import InputError
 
 
@@ -39,9 +40,8 @@ def run_from_args(args: argparse.Namespace) -> SessionResult:
         When neither ``--simulate`` nor ``--hardware`` is given, or the files are bad.
     """
     if not args.simulate and not args.hardware:
-        raise InputError("choose --simulate (no hardware) or --hardware HW.yaml")
-    protocol = Protocol.load(args.protocol)
-    presenter, responder, calibration_id = build_devices(protocol, args)
+        raise InputError("choose --simulate (no hardware) or --hardware LAB.yaml")
+    protocol, presenter, responder, calibration_id = build_devices(Protocol.load(args.protocol), args)
     progress = Progress(sys.stderr if args.json else sys.stdout, quiet=args.quiet)
     try:
         with SessionStore(args.data) as store:
@@ -53,32 +53,53 @@ def run_from_args(args: argparse.Namespace) -> SessionResult:
         presenter.close()
 
 
-def build_devices(protocol: Protocol, args: argparse.Namespace) -> tuple[Presenter, ResponseSource, str | None]:
-    """The presenter, response source and calibration id of a ``run``.
+def build_devices(protocol: Protocol,
+                  args: argparse.Namespace) -> tuple[Protocol, Presenter, ResponseSource, str | None]:
+    """The protocol bound to the session's response device, the presenter, response source and calibration id.
 
     ``--simulate`` gives the headless presenter and the task's model observer
-    (protocol ``simulation``), seeded by the session seed; ``--hardware`` the
-    presenter and device the file names.
+    (protocol ``simulation``, answering with the roles), seeded by the session
+    seed. ``--hardware LAB.yaml`` gives the presenter the lab's display section
+    names (with the whole lab file in its context) and the lab's response
+    device, its keys mapped to the protocol's roles
+    (:meth:`~experiments.protocol.protocol.Protocol.for_device`); in a
+    simulated lab (``simulate: true``) the device is its twin, on which the
+    model observer presses the keys (:class:`~experiments.responses.simulated.TwinResponder`).
+
+    Raises
+    ------
+    InputError
+        When the lab file names no response device, or a role has no key on it.
     """
     if args.simulate:
-        seed = _simulation_seed(protocol, args)
-        observer = dict(protocol.simulation.get("observer", {}))
+        protocol = protocol.for_device(None)
+        policy = _model_observer(protocol, args)
         rt_s = float(protocol.simulation.get("response_time_s", 0.5))
-        policy = task_observer(protocol.task(), protocol.response.keys, observer, seed, rt_s)
-        return SimulatedPresenter(), SimulatedResponder(policy, rt_s), None
-    hardware = load_hardware(args.hardware)
-    presenter = PRESENTERS.get(hardware.presenter_kind)(PresenterContext(settings=hardware.presenter_settings))
+        return protocol, SimulatedPresenter(), SimulatedResponder(policy, rt_s), None
+    lab = load_lab_file(args.hardware)
+    if lab.response is None:
+        raise InputError(f"{args.hardware}: names no response device (add response: {{device: keypad, ...}})")
+    protocol = protocol.for_device(lab.response)
+    label = f"sub-{args.subject}" + (f"_ses-{args.session}" if args.session is not None else "")
+    context = PresenterContext(settings=dict(lab.display.settings), hardware=lab, data_dir=Path(args.data),
+                               label=label)
+    presenter = PRESENTERS.get(lab.display.presenter)(context)
     try:
-        device = dict(hardware.response)
-        kind = device.pop("device")
-        if kind != protocol.response.device:
-            raise InputError(f"{args.hardware}: response.device is {kind!r} but the protocol's keys are for "
-                             f"{protocol.response.device!r}")
-        responder = open_device(kind, device, presenter.window())
+        source = open_device(lab.response.device, lab.response.options, presenter.window(), simulate=lab.simulate)
+        responder: ResponseSource = source
+        if lab.simulate:
+            responder = TwinResponder(_model_observer(protocol, args), source)
     except BaseException:
         presenter.close()
         raise
-    return presenter, responder, hardware.calibration_id
+    return protocol, presenter, responder, lab.calibration_id
+
+
+def _model_observer(protocol: Protocol, args: argparse.Namespace) -> Policy:
+    """The task's model observer (protocol ``simulation``) through the session's key map."""
+    observer = dict(protocol.simulation.get("observer", {}))
+    rt_s = float(protocol.simulation.get("response_time_s", 0.5))
+    return task_observer(protocol.task(), protocol.response.keys, observer, _simulation_seed(protocol, args), rt_s)
 
 
 def _simulation_seed(protocol: Protocol, args: argparse.Namespace) -> int:

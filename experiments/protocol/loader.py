@@ -3,7 +3,8 @@
 The file is read by the one reader (:func:`surfacedisplay.config.reader.load_yaml`:
 regular files only, at most :data:`~surfacedisplay.config.limits.YAML_LIMITS`
 bytes, nodes and depth), checked against :data:`~experiments.protocol.schema.PROTOCOL`,
-then cross-checked here (task, generator, procedures, response keys) with
+then cross-checked here (task, generator, procedures, response roles and keys,
+``{key:ROLE}`` in the texts) with
 the position of every field. :func:`read_fields` and :func:`parse_fields` give
 the keyword arguments of ``Protocol``; :mod:`experiments.protocol.protocol`
 builds it (this module does not import that one, so there is no cycle).
@@ -18,7 +19,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from experiments.protocol import model
+from experiments.protocol import keys, model
 from experiments.protocol.schema import PROTOCOL
 from experiments.tasks import TASKS
 from experiments.tasks.base import Task, TrialContext
@@ -128,9 +129,8 @@ def build(data: dict[str, Any], text: str, file: str, top: Where) -> dict[str, A
                     raise top.at(("procedures", index, "parameter")).error(
                         f"parameter {spec.parameter!r} is also set by factor {factor.name!r}")
 
-    model.check_response(data["response"], task.actions(), top)
-    response = model.ResponseSpec(data["response"]["device"], dict(data["response"]["keys"]),
-                                  data["response"].get("timeout_s"), data["response"]["on_timeout"])
+    response = model.build_response(data["response"], task.actions(), top)
+    keys.check_key_texts(_texts(data), response.roles, top)
     metadata = data["metadata"]
     booth_source = data["booth"]["source"]
     blocks = tuple(
@@ -160,6 +160,17 @@ def build(data: dict[str, Any], text: str, file: str, top: Where) -> dict[str, A
         simulation=dict(data["simulation"]),
         project_root=top.shared.root,
     )
+
+
+def _texts(data: dict[str, Any]) -> list[tuple[tuple[str | int, ...], str]]:
+    """``(field path, text)`` of every text the subject reads (where ``{key:ROLE}`` may stand)."""
+    texts: list[tuple[tuple[str | int, ...], str]] = [(("instructions", name), text)
+                                                      for name, text in data["instructions"].items()]
+    texts.append((("breaks", "message"), data["breaks"]["message"]))
+    for index, block in enumerate(data["design"].get("blocks") or []):
+        if block.get("instructions"):
+            texts.append((("design", "blocks", index, "instructions"), block["instructions"]))
+    return texts
 
 
 def _check_parameters_accepted(accepted: set[str], generator: str, design: model.Design,

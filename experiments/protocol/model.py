@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from experiments.protocol.schema import MAX_TRIALS
-from experiments.protocol.vocabulary import BOOTH_SOURCES, DEVICE_KEYS, ENGINE_ACTIONS
+from experiments.protocol.vocabulary import BOOTH_SOURCES, DEVICE_KEYS, ENGINE_ACTIONS, ROLES
 from experiments.staircases import psychometric
 from experiments.staircases.procedures import instantiate
 from surfacedisplay.config.nodes import Where
@@ -94,12 +94,32 @@ class ProcedureSpec:
 
 @dataclass(frozen=True)
 class ResponseSpec:
-    """The response device and what its keys mean."""
+    """The roles a protocol answers with, and the key map of a session.
 
-    device: str
+    Attributes
+    ----------
+    roles
+        The roles the protocol uses (:data:`~surfacedisplay.devices.key_roles.ROLES`):
+        the task's actions, ``continue`` and ``abort``.
+    keys
+        Key to role: ``{role: role}`` as loaded (the simulated observer
+        answers with roles); the device's keys once the session binds the
+        protocol to its response device
+        (:meth:`~experiments.protocol.protocol.Protocol.for_device`); the
+        file's own map in the older form.
+    timeout_s
+        Longest wait for an answer (None: no limit).
+    on_timeout
+        ``repeat`` the trial or count it ``incorrect``.
+    device
+        The older form only: the device the file's keys are for.
+    """
+
+    roles: tuple[str, ...]
     keys: Mapping[str, str]
     timeout_s: float | None = None
     on_timeout: str = "repeat"
+    device: str | None = None
 
 
 # -- building the typed objects, with cross-checks --------------------------------
@@ -221,19 +241,63 @@ def build_procedures(data: list[Mapping[str, Any]] | None, root: Where) -> tuple
     return tuple(specs)
 
 
-def check_response(response: Mapping[str, Any], actions: tuple[str, ...], root: Where) -> None:
-    """Key names valid for the device; actions the task's own or the engine's."""
-    allowed_keys = DEVICE_KEYS[response["device"]]
+def build_response(response: Mapping[str, Any], actions: tuple[str, ...], root: Where) -> ResponseSpec:
+    """The response section: roles (the task's actions among them), or the older device/keys map, checked.
+
+    Roles are :data:`~surfacedisplay.devices.key_roles.ROLES`; without
+    ``roles`` they are the task's actions, ``continue`` and ``abort``. The
+    older form (``device`` and ``keys: {key: action}``) names keys of one
+    device; its roles are the actions it maps.
+    """
+    timeout_s, on_timeout = response.get("timeout_s"), response["on_timeout"]
+    if "keys" in response or "device" in response:
+        if "roles" in response:
+            name = "keys" if "keys" in response else "device"
+            raise root.at(("response", name)).error(
+                "give roles (the hardware file names the device and its keys), or the older device/keys map, "
+                "not both")
+        if "keys" not in response:
+            raise root.at(("response",)).error(
+                "missing required key 'keys' of the older form (device and keys: {key: action}); or name the "
+                "roles (response.roles) and leave the device to the hardware file")
+        device = response.get("device", "keypad")
+        _check_legacy_keys(device, response["keys"], actions, root)
+        keys = dict(response["keys"])
+        return ResponseSpec(tuple(dict.fromkeys(keys.values())), keys, timeout_s, on_timeout, device)
+    allowed = tuple(actions) + ENGINE_ACTIONS
+    not_roles = [action for action in actions if action not in ROLES]
+    if not_roles:
+        raise root.at(("response",)).error(
+            f"the task's action {not_roles[0]!r} is no response role (roles: {', '.join(ROLES)}); give the older "
+            "device and keys: {key: action} map for it")
+    if "roles" not in response:
+        roles = tuple(dict.fromkeys(allowed))
+    else:
+        roles = tuple(response["roles"])
+        for index, role in enumerate(roles):
+            if role not in allowed:
+                raise root.at(("response", "roles", index)).error(
+                    f"role {role!r} is neither the task's nor the engine's{did_you_mean(role, allowed)}; "
+                    f"they are: {', '.join(allowed)}")
+        missing = [action for action in actions if action not in roles]
+        if missing:
+            raise root.at(("response", "roles")).error(f"no role for the task's action {missing[0]!r}")
+    return ResponseSpec(roles, {role: role for role in roles}, timeout_s, on_timeout)
+
+
+def _check_legacy_keys(device: str, keys: Mapping[str, str], actions: tuple[str, ...], root: Where) -> None:
+    """Key names valid for the device; actions the task's own or the engine's; every task action mapped."""
+    allowed_keys = DEVICE_KEYS[device]
     allowed_actions = tuple(actions) + ENGINE_ACTIONS
-    for key, action in response["keys"].items():
+    for key, action in keys.items():
         spot = root.at(("response", "keys", key))
         if key not in allowed_keys:
-            raise spot.error(f"unknown {response['device']} key {key!r}{did_you_mean(key, allowed_keys)}; keys: "
+            raise spot.error(f"unknown {device} key {key!r}{did_you_mean(key, allowed_keys)}; keys: "
                              + " ".join(allowed_keys))
         if action not in allowed_actions:
             raise spot.error(f"unknown action {action!r}{did_you_mean(action, allowed_actions)}; the task's actions: "
                              + ", ".join(allowed_actions))
-    mapped = set(response["keys"].values())
+    mapped = set(keys.values())
     missing = [a for a in actions if a not in mapped]
     if missing:
         raise root.at(("response", "keys")).error(f"no key for the task's action {missing[0]!r}")

@@ -9,13 +9,15 @@ modules import one way only.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from experiments.protocol import loader
+from experiments.protocol.keys import fill_keys, session_keys
 from experiments.protocol.model import Design, Metadata, ProcedureSpec, ResponseSpec
 from experiments.tasks import TASKS, Task
+from surfacedisplay.devices.lab_file import ResponseSettings
 
 
 @dataclass(frozen=True)
@@ -64,6 +66,41 @@ class Protocol:
     def task(self) -> Task:
         """A new :class:`~experiments.tasks.base.Task` for this protocol."""
         return TASKS.get(self.task_name)(self.task_parameters)
+
+    def for_device(self, settings: ResponseSettings | None) -> Protocol:
+        """The protocol as a session on a response device runs it.
+
+        Its ``response.keys`` become the device's key-to-role map for the
+        protocol's roles, and ``{key:ROLE}`` in its instructions, break
+        message and block instructions the names of those keys
+        (:mod:`experiments.protocol.keys`). The text and hash stay the file's
+        (a resumed session checks them).
+
+        Parameters
+        ----------
+        settings
+            The hardware file's response device; None for the simulated
+            observer (it answers with the roles; texts name the roles).
+
+        Raises
+        ------
+        InputError
+            When a role has no key on the device, or two roles share one.
+        """
+        keys = session_keys(self.response, settings, self.task().actions())
+        labels = keys.labels
+        blocks = tuple(replace(block, instructions=None if block.instructions is None
+                               else fill_keys(block.instructions, labels)) for block in self.design.blocks)
+        breaks = dict(self.breaks)
+        if isinstance(breaks.get("message"), str):
+            breaks["message"] = fill_keys(breaks["message"], labels)
+        return replace(
+            self,
+            response=replace(self.response, keys=keys.roles),
+            instructions={name: fill_keys(text, labels) for name, text in self.instructions.items()},
+            breaks=breaks,
+            design=replace(self.design, blocks=blocks),
+        )
 
     @property
     def uses_procedures(self) -> bool:

@@ -2,7 +2,8 @@
 
 This pass checks shapes, types, ranges and unknown keys. Cross-references
 (levels named in conditions, the task's own parameters, the generator's
-parameters, key names against the device, actions against the task) are
+parameters, roles and key names against the task and the device, ``{key:role}``
+in the texts) are
 checked afterwards by :mod:`experiments.protocol.model`, at the same file
 positions. :func:`json_schema` adds the task- and generator-specific
 parameter schemas for editors.
@@ -12,7 +13,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from experiments.protocol.vocabulary import BOOTH_SOURCES
+from experiments.protocol.vocabulary import BOOTH_SOURCES, ROLES
 from experiments.responses.devices import RESPONSE_DEVICES
 from experiments.staircases import psychometric
 from experiments.tasks import TASKS
@@ -158,9 +159,14 @@ PROCEDURE = Tagged({"updown": UPDOWN, "weighted_updown": WEIGHTED, "quest_plus":
 
 RESPONSE = Obj(
     {
-        "device": Field(Str(enum=RESPONSE_DEVICES.enum()), default="keypad"),
-        "keys": Field(MapOf(Str(pattern=IDENT), min_items=1, max_items=200), required=True,
-                      description="{key: action}: the task's actions, 'abort' and 'continue'"),
+        "roles": Field(ListOf(Str(enum=list(ROLES)), min_items=1, max_items=len(ROLES), unique=True),
+                       description="the roles answers take: the task's actions, 'continue' and 'abort' (default: "
+                                   "all of them); the hardware file maps them to its device's keys"),
+        "device": Field(Str(enum=RESPONSE_DEVICES.enum()), description="older form: the device the keys are for "
+                                                                       "(default keypad)"),
+        "keys": Field(MapOf(Str(pattern=IDENT), min_items=1, max_items=200),
+                      description="older form: {key: action} on that device (the task's actions, 'abort' and "
+                                  "'continue')"),
         "timeout_s": Field(Num(exclusive_minimum=0.0, maximum=86_400.0)),
         "on_timeout": Field(Str(enum=["incorrect", "repeat"]), default="repeat"),
     }

@@ -1,20 +1,18 @@
 """Response sources over the device drivers of :mod:`surfacedisplay.devices`.
 
-:data:`RESPONSE_DEVICES` holds the opener of every ``response.device`` a
-hardware file may name: ``opener(settings, window) -> KeyDeviceSource``.
+:func:`open_device` opens the ``response.device`` a lab file names (the
+core's openers, :data:`surfacedisplay.devices.response_device.KEY_DEVICES`)
+as a :class:`KeyDeviceSource`; in a simulated lab, the real driver on the
+device's twin.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any
 
 from experiments.responses.base import Query, Response
-from surfacedisplay.devices.hid_keypad import HidKeypad
-from surfacedisplay.devices.keyboard import GlfwKeyboard
-from surfacedisplay.devices.xid import XidPad
-from surfacedisplay.errors import DeviceError, InputError
-from surfacedisplay.registry import Registry
+from surfacedisplay.devices.response_device import KEY_DEVICES, KeyTwin, open_key_device
 
 
 class KeyDeviceSource:
@@ -27,10 +25,13 @@ class KeyDeviceSource:
         ``describe()`` and ``close()``.
     log
         Optional ``log(device, message)`` callable for the device log.
+    twin
+        The device's twin, when simulated (closed with the driver).
     """
 
-    def __init__(self, driver: Any, log: Any = None) -> None:
+    def __init__(self, driver: Any, log: Any = None, twin: KeyTwin | None = None) -> None:
         self.driver = driver
+        self.twin = twin
         self.name = getattr(driver, "name", "device")
         self._log = log
         self._armed_at_ns = 0
@@ -76,44 +77,21 @@ class KeyDeviceSource:
         return dict(self.driver.describe())
 
     def close(self) -> None:
-        """Close the driver."""
-        self.driver.close()
+        """Close the driver (and the twin)."""
+        try:
+            self.driver.close()
+        finally:
+            if self.twin is not None:
+                self.twin.close()
 
 
-#: ``opener(settings, window) -> KeyDeviceSource`` by the device name of hardware files and protocols.
-RESPONSE_DEVICES: Registry[Callable[[Mapping[str, Any], Any], KeyDeviceSource]] = Registry("response device")
+#: The response devices a lab file and an older protocol may name (the core's openers).
+RESPONSE_DEVICES = KEY_DEVICES
 
 
-def _integer(value: Any) -> int | None:
-    """A USB id written as a number or a string (``0x05f3``)."""
-    return None if value is None else int(str(value), 0)
-
-
-@RESPONSE_DEVICES.register("keypad")
-def _open_keypad(settings: Mapping[str, Any], window: Any) -> KeyDeviceSource:
-    """USB HID numeric keypad (by vendor_id and product_id, or path)."""
-    return KeyDeviceSource(HidKeypad.open(_integer(settings.get("vendor_id")), _integer(settings.get("product_id")),
-                                          settings.get("path")))
-
-
-@RESPONSE_DEVICES.register("xid")
-def _open_xid(settings: Mapping[str, Any], window: Any) -> KeyDeviceSource:
-    """Cedrus XID response pad on a serial port."""
-    if "port" not in settings:
-        raise InputError("hardware: an xid device needs 'port' (for example /dev/ttyUSB0)")
-    return KeyDeviceSource(XidPad(str(settings["port"])))
-
-
-@RESPONSE_DEVICES.register("keyboard")
-def _open_keyboard(settings: Mapping[str, Any], window: Any) -> KeyDeviceSource:
-    """The keyboard of the presenter's glfw window (a fallback)."""
-    if window is None:
-        raise DeviceError("the keyboard needs a display window; this presenter has none")
-    return KeyDeviceSource(GlfwKeyboard(window))
-
-
-def open_device(kind: str, settings: Mapping[str, Any], window: Any = None) -> KeyDeviceSource:
-    """Open a real response device described in a hardware file.
+def open_device(kind: str, settings: Mapping[str, Any], window: Any = None, *, simulate: bool = False,
+                log: Any = None) -> KeyDeviceSource:
+    """Open a response device described in a lab file (or the driver on its twin).
 
     Parameters
     ----------
@@ -122,9 +100,13 @@ def open_device(kind: str, settings: Mapping[str, Any], window: Any = None) -> K
         ``product_id`` or ``path``), ``xid`` (``port``) or ``keyboard`` (needs
         the presenter's glfw ``window``).
     settings
-        The device's settings.
+        Where the device is.
     window
         The glfw window for the keyboard.
+    simulate
+        The real driver on the device's twin (:attr:`KeyDeviceSource.twin` presses its keys).
+    log
+        Optional ``log(device, message)`` callable.
 
     Raises
     ------
@@ -133,4 +115,5 @@ def open_device(kind: str, settings: Mapping[str, Any], window: Any = None) -> K
     DeviceError
         When the device cannot be opened.
     """
-    return RESPONSE_DEVICES.get(kind)(settings, window)
+    device = open_key_device(kind, settings, window=window, simulate=simulate)
+    return KeyDeviceSource(device.driver, log, twin=device.twin)

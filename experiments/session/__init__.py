@@ -1,4 +1,4 @@
-"""Sessions: the trial plan, the runner, the presenter interface and hardware files."""
+"""Sessions: the trial plan, the runner and the presenter interface (the lab file is the core's: devices.lab_file)."""
 
 from experiments.session.plan import Engine, PlannedTrial, balanced_latin_square, block_order
 from experiments.session.presenter import PRESENTERS, Presenter, SimulatedPresenter

@@ -3,7 +3,7 @@
 :class:`LiveSession` is what ``surfacedisplay live`` runs, and what tests and
 benchmarks drive directly (they reach the twins through
 ``session.devices.twins`` and watch frames with the loop's ``on_frame`` hook).
-Opening order: the scene and the hardware file (bad input fails first), the
+Opening order: the lab file and the scene (bad input fails first), the
 window (no display fails next), the display model (a calibration file, or
 the simulated display calibrated on the spot), the drivers (and twins), the
 source classifier on the spectrometer, then the devices start and the
@@ -21,7 +21,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -35,9 +35,10 @@ from surfacedisplay.app.scene_state import LiveSceneBuilder
 from surfacedisplay.app.sensors import SensorHub
 from surfacedisplay.app.window import LiveWindow
 from surfacedisplay.devices.base import poll_until
+from surfacedisplay.devices.lab_file import LabHardware, load_lab_file
 from surfacedisplay.display.model import DisplayModel
 from surfacedisplay.errors import DeviceError, InputError
-from surfacedisplay.lab.hardware import DeviceSet, load_hardware, open_devices
+from surfacedisplay.lab.hardware import DeviceSet, open_devices
 from surfacedisplay.lab.simulation import Choreography, place_twins
 from surfacedisplay.lighting.classify import BoothLightMonitor
 from surfacedisplay.render.gpu import GpuRenderer
@@ -56,9 +57,10 @@ class LiveConfig:
     scene
         Scene YAML file or shipped scene name.
     simulate
-        Use the simulated twins.
+        Use the simulated twins (also when the lab file says ``simulate: true``: :attr:`twins`).
     hardware
-        Hardware file (None with ``simulate``: all three twins).
+        The lab file, a path or loaded (None with ``simulate``: all three
+        twins); :meth:`for_lab` takes its display settings as well.
     monitor
         Monitor index for full screen.
     windowed_size
@@ -94,7 +96,7 @@ class LiveConfig:
 
     scene: str | Path
     simulate: bool = False
-    hardware: str | Path | None = None
+    hardware: str | Path | LabHardware | None = None
     monitor: int = 0
     windowed_size: tuple[int, int] | None = None
     frames: int | None = None
@@ -112,11 +114,39 @@ class LiveConfig:
     vsync: bool = True
     direct: bool = False
 
+    @classmethod
+    def for_lab(cls, lab: LabHardware, scene: str | Path, **options: Any) -> LiveConfig:
+        """A run on ``lab``: its display section gives every display setting ``options`` leave out or give as None.
+
+        Parameters
+        ----------
+        lab
+            The loaded lab file (its ``simulate`` too).
+        scene
+            Scene YAML file or shipped scene name.
+        options
+            Other :class:`LiveConfig` fields; ``monitor``, ``windowed_size``,
+            ``calibration``, ``refresh_hz`` and ``vsync`` default to the lab's.
+        """
+        display = lab.display
+        defaults = {"monitor": display.monitor, "windowed_size": display.window_px,
+                    "calibration": display.calibration, "refresh_hz": display.refresh_hz, "vsync": display.vsync}
+        for name, value in defaults.items():
+            if options.get(name) is None:
+                options[name] = value
+        options.setdefault("simulate", lab.simulate)
+        return cls(scene=scene, hardware=lab, **options)
+
+    @property
+    def twins(self) -> bool:
+        """Whether the sensors are their twins: ``simulate``, or a loaded lab file with ``simulate: true``."""
+        return self.simulate or (isinstance(self.hardware, LabHardware) and self.hardware.simulate)
+
     def check(self) -> None:
         """Refuse contradictory settings (one InputError line)."""
-        if self.simulate == (self.hardware is not None):
-            raise InputError("live: give exactly one of --simulate and --hardware HW.yaml")
-        if (self.motion != "static" or self.faults) and not self.simulate:
+        if not self.simulate and self.hardware is None:
+            raise InputError("live: give --simulate or --hardware LAB.yaml")
+        if (self.motion != "static" or self.faults) and not self.twins:
             raise InputError("live: --motion and --faults move the simulated twins; they need --simulate")
         if self.late_latch and self.sync_latch:
             raise InputError("live: give at most one of --late-latch and --sync-latch")
@@ -147,6 +177,8 @@ class LiveSession:
     """
 
     def __init__(self, config: LiveConfig, display_model: DisplayModel | None = None) -> None:
+        if isinstance(config.hardware, (str, Path)):
+            config = replace(config, hardware=load_lab_file(config.hardware))
         config.check()
         self.config = config
         self.options = LoopOptions(
@@ -174,7 +206,7 @@ class LiveSession:
     def _open(self) -> None:
         config = self.config
         scene = self.scene = load_scene(config.scene)
-        hardware = load_hardware(config.hardware) if config.hardware is not None else None
+        sensors = config.hardware.sensors if isinstance(config.hardware, LabHardware) else None
         window = self.window = LiveWindow(config.monitor, config.windowed_size, vsync=config.vsync)
         self._closing.callback(window.close)
         display_model = self.display_model
@@ -182,7 +214,7 @@ class LiveSession:
             if config.calibration is not None:
                 display_model = load_display_model(config.calibration)
             else:
-                if not config.simulate:
+                if not config.twins:
                     print(
                         "live: no --calibration: frames are encoded for the simulated display, not yours "
                         "(measure it with 'surfacedisplay calibrate --instrument pr655://DEVICE --out CAL.json')",
@@ -191,7 +223,7 @@ class LiveSession:
                 print("live: calibrating the simulated display (no --calibration given)", file=sys.stderr)
                 display_model = simulated_display_model()
             self.display_model = display_model
-        devices = self.devices = open_devices(hardware, simulate=config.simulate, basis=scene.basis)
+        devices = self.devices = open_devices(sensors, simulate=config.twins, basis=scene.basis)
         self._closing.callback(devices.close)
         if devices.spectrometer is not None and not devices.references:
             print(
@@ -200,7 +232,7 @@ class LiveSession:
                 file=sys.stderr,
             )
         self.booth_monitor = devices.booth_monitor(scene.booth)
-        if config.simulate:
+        if config.twins:
             place_twins(devices, scene)
         devices.start()
         self._warm_up(devices, config.warmup_s)
@@ -251,7 +283,7 @@ class LiveSession:
                     "late_latch": pacer.late_latch,
                     "sync_latch": pacer.sync_latch,
                     "present": presenter.mode_for(scene, window.framebuffer),
-                    "simulated": bool(config.simulate),
+                    "simulated": config.twins,
                     "motion": config.motion,
                     "faults": config.faults,
                     "devices": {
@@ -304,7 +336,7 @@ class LiveSession:
         loop, devices, scene = self.loop, self.devices, self.scene
         if not self._opened or loop is None or devices is None or scene is None:
             raise DeviceError("live session is not open")
-        if self.config.simulate:
+        if self.config.twins:
             choreography = Choreography(devices, scene, self.config.motion, faults=self.config.faults)
             self.choreography = choreography
             self._closing.callback(choreography.stop)

@@ -52,13 +52,14 @@ def _summary_ms(values_ns: Any) -> dict[str, float | int | None]:
 def measure(seconds: float, frame_hz: float, tracker_hz: float) -> dict[str, Any]:
     """Run the twins and drivers for ``seconds`` and return the measurements."""
     from surfacedisplay.devices.head_tracker import HeadPath  # noqa: PLC0415 - loaded when the benchmark runs
+    from surfacedisplay.devices.lab_file import DeviceSpec, HardwareConfig  # noqa: PLC0415 - loaded when it runs
     from surfacedisplay.lab import hardware, twin_host  # noqa: PLC0415 - loaded when the benchmark runs
 
-    config = hardware.HardwareConfig(
+    config = HardwareConfig(
         devices={
-            "spectrometer": hardware.DeviceSpec("spectrometer", "serial", {"port": "(twin)"}, "<bench>"),
-            "head_tracker": hardware.DeviceSpec("head_tracker", "opentrack", {"rate_hz": tracker_hz}, "<bench>"),
-            "accelerometer": hardware.DeviceSpec("accelerometer", "serial", {"port": "(twin)"}, "<bench>"),
+            "spectrometer": DeviceSpec("spectrometer", "serial", {"port": "(twin)"}, "<bench>"),
+            "head_tracker": DeviceSpec("head_tracker", "opentrack", {"rate_hz": tracker_hz}, "<bench>"),
+            "accelerometer": DeviceSpec("accelerometer", "serial", {"port": "(twin)"}, "<bench>"),
         }
     )
     devices = hardware.open_devices(config, simulate=True)

@@ -35,6 +35,8 @@ USAGE_TO_KEY = {
     0x5E: "6", 0x5F: "7", 0x60: "8", 0x61: "9", 0x62: "0", 0x63: ".",
 }
 KEY_TO_USAGE = {key: usage for usage, key in USAGE_TO_KEY.items()}
+#: The keys a keypad's key map may name, in usage order.
+KEYPAD_KEYS = tuple(USAGE_TO_KEY.values())
 REPORT_LENGTH = 8
 _PHANTOM = 0x01
 

@@ -41,6 +41,8 @@ from surfacedisplay.errors import DeviceError
 BAUD_RATE = 115200
 PACKET_LENGTH = 6
 REOPEN_INTERVAL_S = 0.25
+#: The keys an XID pad's key map may name: the key numbers 0-7 of its packets.
+XID_KEYS = tuple(str(key) for key in range(8))
 
 
 def key_packet(key: int, pressed: bool, rt_ms: int, port: int = 0) -> bytes:

@@ -1,357 +1,62 @@
-"""The hardware file: which driver and port each sensor of the surface display uses.
+"""Opening the booth sensors a lab file names: the drivers, or the drivers pointed at their twins.
 
-A hardware file is YAML with up to three device sections and an optional
-raw-traffic log folder; a device left out is not used::
-
-    spectrometer:
-      driver: ocean_optics        # ocean_optics | pr655 | serial
-      serial_number: USB2+H01234  # ocean_optics: which one (first found if absent)
-      integration_time_ms: 100    # ocean_optics
-      calibration: cal.csv        # ocean_optics: wavelength_nm,factor (radiance per count/s)
-      references: refs.csv        # all: each source's spectrum as this sensor reports it
-      period_s: 0.2               # all (PR-655: its own pace, e.g. 5)
-      port: /dev/ttyUSB0          # pr655, serial
-    head_tracker:
-      driver: opentrack
-      host: 127.0.0.1             # bind address (loopback by default)
-      port: 4242
-      rate_hz: 120
-      tracker_to_world:           # see head_tracker.TrackerTransform.from_config
-        rotation_deg: [0, 180, 0]
-        translation_m: [0.0, 0.45, 0.9]
-        eye_offset_m: [0.0, -0.08, 0.0]
-    accelerometer:
-      driver: serial
-      port: /dev/ttyACM0
-      baudrate: 115200
-      sensor_to_display_deg: [0, 0, 90]   # or sensor_to_display: 3x3 matrix
-    raw_log_dir: logs/raw         # optional: one raw-traffic log per device
-
-Relative paths are relative to the hardware file. :func:`open_devices` makes
-the drivers; with ``simulate=True`` it also makes each device's twin and
+The lab file itself (its schema, :class:`~surfacedisplay.devices.lab_file.HardwareConfig`
+and :class:`~surfacedisplay.devices.lab_file.DeviceSpec`) is read by
+:func:`surfacedisplay.devices.lab_file.load_lab_file`; :func:`open_devices`
+makes the drivers of its ``sensors``. With ``simulate=True`` (``--simulate``,
+or ``simulate: true`` in the file) it also makes each device's twin and
 points the driver at it (a pty for serial devices, the seabreeze boundary for
 Ocean Optics, a UDP port on 127.0.0.1 for opentrack), so the same driver code
 runs. The PR-655 cannot watch a simulated booth, so a simulated ``pr655``
-spectrometer is the serial booth spectrometer twin. The file is read by the
-one reader and checked against :data:`HARDWARE` (each device section
-:class:`~surfacedisplay.config.spec.Tagged` by its driver; a larger file can
-include :data:`HARDWARE_FIELDS`): every error is one
-:class:`~surfacedisplay.config.errors.ConfigError` line naming the file, line,
-column and field.
+spectrometer is the serial booth spectrometer twin. The spectrometer's
+``references`` (each booth source's spectrum as it reports it) are read here,
+for the source classifier; a file that does not read is one
+:class:`~surfacedisplay.config.errors.ConfigError` line at its field of the
+lab file.
 """
 
 from __future__ import annotations
 
-import io
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeAlias
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from surfacedisplay.config.errors import ConfigError
-from surfacedisplay.config.limits import MAX_TABLE_BYTES, YAML_LIMITS
-from surfacedisplay.config.reader import Document, load_yaml, read_text
-from surfacedisplay.config.spec import (
-    ByKind,
-    Choice,
-    Field,
-    Int,
-    ListOf,
-    Num,
-    Obj,
-    Str,
-    Tagged,
-    Vector,
-    key_position,
-)
 from surfacedisplay.devices import accelerometer as acc
 from surfacedisplay.devices import head_tracker as ht
 from surfacedisplay.devices import spectrometer as spm
 from surfacedisplay.devices.base import RawTrafficLog, ThreadedDriver
-from surfacedisplay.devices.head_tracker import TrackerTransform
+from surfacedisplay.devices.lab_file import DeviceSpec, HardwareConfig
 from surfacedisplay.errors import InputError
 from surfacedisplay.lab.booth_light import SimulatedBoothLight
 from surfacedisplay.lighting.booth import LightBooth
 from surfacedisplay.lighting.classify import BoothLightMonitor, SourceClassifier, load_reference_spectra
 from surfacedisplay.spectral.basis import ChannelBasis
 
-#: A device's raw-traffic log (None: the hardware file names no log folder).
+#: A device's raw-traffic log (None: the lab file names no log folder).
 _RawLog: TypeAlias = RawTrafficLog | None
 
-#: The limits of a hardware file (bytes, nodes, depth).
-HARDWARE_LIMITS = YAML_LIMITS
 
-_DEVICE_PATH = Str(min_length=1, max_length=4096, description="serial device path (/dev/ttyUSB0, COM3)")
-_PERIOD_S = Num(exclusive_minimum=0.0, description="seconds between readings")
-_REFERENCES = Str(min_length=1, max_length=4096, description="CSV of each booth source's spectrum as this sensor "
-                                                             "reports it (lighting.classify), relative to the file")
-
-#: The ``spectrometer`` section, by driver.
-SPECTROMETER = Tagged(
-    {
-        "ocean_optics": Obj({
-            "serial_number": Field(Str(min_length=1, max_length=200, description="which one (first found if absent)")),
-            "integration_time_ms": Field(Num(exclusive_minimum=0.0, description="integration time (milliseconds)")),
-            "calibration": Field(Str(min_length=1, max_length=4096,
-                                     description="CSV wavelength_nm,factor (radiance per count/s), relative to the "
-                                                 "file")),
-            "period_s": Field(_PERIOD_S),
-            "references": Field(_REFERENCES),
-        }, description="an Ocean Optics spectrometer (seabreeze)"),
-        "pr655": Obj({"port": Field(_DEVICE_PATH, required=True), "period_s": Field(_PERIOD_S),
-                      "references": Field(_REFERENCES)}, description="a PR-655 on a serial port"),
-        "serial": Obj({"port": Field(_DEVICE_PATH, required=True), "period_s": Field(_PERIOD_S),
-                       "baudrate": Field(Int(1, description="bits per second")), "references": Field(_REFERENCES)},
-                      description="the serial booth spectrometer"),
-    },
-    tag="driver",
-    description="the booth spectrometer",
-)
-
-_TRACKER_TO_WORLD = Obj(
-    {
-        "rotation_deg": Field(Vector(3, description="extrinsic x, y, z Euler angles (degrees)")),
-        "matrix": Field(ListOf(Vector(3), 3, 3, description="3x3 rotation, columns the tracker axes in world axes")),
-        "translation_m": Field(Vector(3, description="tracker origin in the world (metres)")),
-        "eye_offset_m": Field(Vector(3, description="eye from the tracked point, tracker frame (metres)")),
-    },
-    description="the tracker frame in the world (devices.head_tracker.TrackerTransform.from_config)",
-)
-
-#: The ``head_tracker`` section, by driver.
-HEAD_TRACKER = Tagged(
-    {
-        "opentrack": Obj({
-            "host": Field(Str(min_length=1, max_length=200, description="bind address (default 127.0.0.1)")),
-            "port": Field(Int(0, 65535, description="UDP port (default 4242)")),
-            "rate_hz": Field(Num(exclusive_minimum=0.0, description="expected datagram rate (hertz)")),
-            "tracker_to_world": Field(ByKind(_TRACKER_TO_WORLD.description, mapping=_TRACKER_TO_WORLD,
-                                             null=Choice([None]))),
-        }, description="opentrack's UDP output"),
-    },
-    tag="driver",
-    description="the head tracker",
-)
-
-#: The ``accelerometer`` section, by driver.
-ACCELEROMETER = Tagged(
-    {
-        "serial": Obj({
-            "port": Field(_DEVICE_PATH, required=True),
-            "baudrate": Field(Int(1, description="bits per second")),
-            "sensor_to_display": Field(ListOf(Vector(3), 3, 3, description="3x3 rotation, sensor to display frame")),
-            "sensor_to_display_deg": Field(Vector(3, description="x, y, z Euler angles, sensor to display frame "
-                                                                 "(degrees)")),
-        }, description="a serial accelerometer"),
-    },
-    tag="driver",
-    description="the accelerometer on the display",
-)
-
-#: The fields of a sensors' hardware file (a larger lab file can include them).
-HARDWARE_FIELDS = {
-    "spectrometer": Field(SPECTROMETER),
-    "head_tracker": Field(HEAD_TRACKER),
-    "accelerometer": Field(ACCELEROMETER),
-    "raw_log_dir": Field(Str(min_length=1, max_length=4096, description="folder of the raw-traffic logs, relative "
-                                                                        "to the file")),
-}
-
-#: The schema of a sensors' hardware file.
-HARDWARE = Obj(HARDWARE_FIELDS, description="SurfaceDisplay sensors: which driver and port each uses")
-
-#: Device sections and the drivers each accepts.
-DRIVERS: dict[str, tuple[str, ...]] = {
-    kind: tuple(spec.variants) for kind, spec in
-    (("spectrometer", SPECTROMETER), ("head_tracker", HEAD_TRACKER), ("accelerometer", ACCELEROMETER))
-}
-
-@dataclass(frozen=True)
-class DeviceSpec:
-    """One device section of the hardware file.
-
-    Attributes
-    ----------
-    kind
-        ``spectrometer``, ``head_tracker`` or ``accelerometer``.
-    driver
-        The driver name.
-    options
-        The section's other fields, checked.
-    where
-        ``file:line`` of the section, for messages.
-    """
-
-    kind: str
-    driver: str
-    options: dict[str, Any]
-    where: str
-
-
-@dataclass(frozen=True)
-class HardwareConfig:
-    """A loaded hardware file.
-
-    Attributes
-    ----------
-    devices
-        Kind to spec, for the devices the file names.
-    raw_log_dir
-        Where raw-traffic logs go; None for no logs.
-    path
-        The file (None for the built-in simulated set).
-    """
-
-    devices: dict[str, DeviceSpec] = field(default_factory=dict)
-    raw_log_dir: Path | None = None
-    path: Path | None = None
-
-    @classmethod
-    def all_simulated(cls) -> HardwareConfig:
-        """All three devices with their default drivers (for ``--simulate`` without a file)."""
-        return cls(
-            devices={
-                "spectrometer": DeviceSpec("spectrometer", "serial", {"port": "(twin)"}, "<built-in>"),
-                "head_tracker": DeviceSpec("head_tracker", "opentrack", {}, "<built-in>"),
-                "accelerometer": DeviceSpec("accelerometer", "serial", {"port": "(twin)"}, "<built-in>"),
-            }
-        )
-
-
-# -- loading ----------------------------------------------------------------------------------------
-
-
-def load_hardware(path: str | Path) -> HardwareConfig:
-    """Read and check a hardware file.
-
-    Parameters
-    ----------
-    path
-        The YAML file.
-
-    Returns
-    -------
-    HardwareConfig
+def read_references(spec: DeviceSpec) -> dict[str, np.ndarray] | None:
+    """The reference spectra a spectrometer section names (None when it names none).
 
     Raises
     ------
     ConfigError
-        One line naming the file, line, column and field of the first problem.
+        At the section's ``references`` field when the file cannot be read.
     """
-    document = load_yaml(path, HARDWARE, limits=HARDWARE_LIMITS, empty="empty hardware file")
-    return build_hardware(document, Path(path))
-
-
-def build_hardware(document: Document, path: Path, at: tuple[str | int, ...] = ()) -> HardwareConfig:
-    """The :class:`HardwareConfig` of a checked document whose :data:`HARDWARE_FIELDS` are at ``at``.
-
-    Parameters
-    ----------
-    document
-        The checked document.
-    path
-        The file (relative paths in it resolve against its folder).
-    at
-        Where the device sections are in the document (``()``: at the top).
-
-    Raises
-    ------
-    ConfigError
-        At the field whose file cannot be read or whose value is refused.
-    """
-    data = document.data
-    for part in at:
-        data = data[part]
-    base = path.parent
-    devices: dict[str, DeviceSpec] = {}
-    for kind in DRIVERS:
-        if kind not in data:
-            continue
-        section = dict(data[kind])
-        driver = section.pop("driver")
-        options = _options(document, at + (kind,), section, base)
-        devices[kind] = DeviceSpec(kind, driver, options, _section_where(document, at, kind))
-    if not devices:
-        raise document.error(at, f"names no device (sections: {', '.join(DRIVERS)})")
-    raw_log_dir = data.get("raw_log_dir")
-    return HardwareConfig(devices=devices, raw_log_dir=_relative(raw_log_dir, base) if raw_log_dir else None,
-                          path=path)
-
-
-def _section_where(document: Document, at: tuple[str | int, ...], kind: str) -> str:
-    """``file:line`` of a section's key."""
-    parent = document.at(at)
-    line, _ = key_position(parent, kind)
-    return f"{document.file}:{line}"
-
-
-def _relative(text: str, base: Path) -> Path:
-    return Path(text) if Path(text).is_absolute() else base / text
-
-
-def _options(document: Document, at: tuple[str | int, ...], section: dict[str, Any], base: Path) -> dict[str, Any]:
-    """A device section's options, files read and matrices built (the schema checked the rest)."""
-    options = dict(section)
-    if "calibration" in options:
-        options["calibration"] = _read_calibration(document, at + ("calibration",), options["calibration"], base)
-    if "references" in options:
-        options["references"] = _read_references(document, at + ("references",), options["references"], base)
-    if "tracker_to_world" in options:
-        options["tracker_to_world"] = _tracker_transform(document, at + ("tracker_to_world",),
-                                                         options["tracker_to_world"])
-    if "sensor_to_display" in options and "sensor_to_display_deg" in options:
-        raise document.error(at + ("sensor_to_display",), "give sensor_to_display or sensor_to_display_deg, not both")
-    if "sensor_to_display_deg" in options:
-        angles = np.asarray(options.pop("sensor_to_display_deg"), dtype=float)
-        options["sensor_to_display"] = Rotation.from_euler("xyz", angles, degrees=True).as_matrix()
-    elif "sensor_to_display" in options:
-        matrix = np.asarray(options["sensor_to_display"], dtype=float)
-        if not np.allclose(matrix @ matrix.T, np.eye(3), atol=1e-6) or not np.linalg.det(matrix) > 0:
-            raise document.error(at + ("sensor_to_display",), "must be a 3x3 rotation matrix")
-        options["sensor_to_display"] = matrix
-    return options
-
-
-def _tracker_transform(document: Document, at: tuple[str | int, ...], value: dict[str, Any] | None) -> TrackerTransform:
-    name = ".".join(str(part) for part in at)
-    if value is not None and "rotation_deg" in value and "matrix" in value:
-        raise document.error(at + ("matrix",), "give rotation_deg or matrix, not both")
+    path = spec.options.get("references")
+    if path is None:
+        return None
     try:
-        return TrackerTransform.from_config(value, where=name)
-    except InputError as error:  # a matrix that is no rotation (the schema checked the shapes)
-        text = str(error)
-        for key in value or {}:
-            if text.startswith(f"{name}.{key}: "):
-                raise document.error(at + (key,), text[len(f"{name}.{key}: "):]) from None
-        raise document.error(at, text.removeprefix(f"{name}: ")) from None
-
-
-def _read_calibration(document: Document, at: tuple[str | int, ...], value: str,
-                      base: Path) -> tuple[np.ndarray, np.ndarray]:
-    """An Ocean Optics calibration: CSV rows ``wavelength_nm,factor`` (``#`` comments)."""
-    path = _relative(value, base)
-    try:
-        text = read_text(path, MAX_TABLE_BYTES)
-        table = np.loadtxt(io.StringIO(text), delimiter=",", ndmin=2, comments="#")
-    except ConfigError as error:
-        raise document.error(at, f"cannot read calibration: {error}") from None
-    except ValueError as error:
-        raise document.error(at, f"cannot read calibration {path}: {error}") from None
-    if table.shape[1] != 2 or table.shape[0] < 2 or not np.all(np.isfinite(table)):
-        raise document.error(at, f"{path}: need rows of wavelength_nm,factor")
-    if np.any(np.diff(table[:, 0]) <= 0) or np.any(table[:, 1] < 0):
-        raise document.error(at, f"{path}: wavelengths must increase and factors be >= 0")
-    return table[:, 0].copy(), table[:, 1].copy()
-
-
-def _read_references(document: Document, at: tuple[str | int, ...], value: str, base: Path) -> dict[str, np.ndarray]:
-    try:
-        return load_reference_spectra(_relative(value, base))
+        return load_reference_spectra(path)
     except InputError as error:
-        raise document.error(at, f"cannot read reference spectra: {error}") from None
+        spot = spec.spots.get("references")
+        if spot is None:
+            raise
+        raise spot.error(f"cannot read reference spectra: {error}") from None
+
 
 # -- opening -----------------------------------------------------------------------------------------
 
@@ -458,7 +163,8 @@ def open_devices(
     Parameters
     ----------
     config
-        A loaded hardware file; all three devices when None (requires ``simulate``).
+        The sensors of a lab file (:attr:`~surfacedisplay.devices.lab_file.LabHardware.sensors`);
+        all three devices when None (requires ``simulate``).
     simulate
         Use each device's twin instead of the hardware.
     basis
@@ -473,6 +179,8 @@ def open_devices(
     ------
     InputError
         When no configuration is given without ``simulate``.
+    ConfigError
+        When the spectrometer's reference spectra do not read (at their field).
     """
     if config is None:
         if not simulate:
@@ -504,7 +212,7 @@ def _spectrometer(
 ) -> ThreadedDriver[spm.BoothSpectrum]:
     options = spec.options
     period_s = options.get("period_s")
-    devices.references = options.get("references")
+    devices.references = read_references(spec)
     if simulate:
         light = devices.booth_light = SimulatedBoothLight()
         devices.references = dict(light.sources)

@@ -1,13 +1,17 @@
 """``surfacedisplay calibrate``: measure the display, fit Eq. 1, write a calibration.
 
     surfacedisplay calibrate --instrument simulated --out CAL.json [--angles]
-    surfacedisplay calibrate --instrument pr655:///dev/ttyACM0 --out CAL.json [--angles]
+    surfacedisplay calibrate --instrument pr655:///dev/ttyACM0 --out CAL.json [--angles] [--monitor 1]
+    surfacedisplay calibrate --hardware LAB.yaml [--out CAL.json] [--angles]
 
 Runs the measurement plan of ImpastoR section 3.4 with a progress bar, fits
 the model by the method of Day, Taplin & Berns (2004), writes a versioned
 calibration (model, measurements, instrument and date) atomically — a run that
 fails part-way writes nothing — and prints the model's accuracy on the
-verification colours.
+verification colours. With ``--hardware`` the lab file gives the instrument
+(its ``spectroradiometer``; the simulated one in a simulated lab), the monitor
+the patches are shown on and, without ``--out``, the file to write (its
+``display.calibration``).
 """
 
 from __future__ import annotations
@@ -34,12 +38,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="measure the display with a PR-655 (or its twin) and fit the display model",
         description=__doc__.split("\n\n")[0],
     )
-    parser.add_argument(
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument(
         "--instrument",
-        required=True,
         help="'simulated' (the PR-655 twin measuring the simulated display) or pr655://DEVICE (e.g. pr655:///dev/ttyACM0)",
     )
-    parser.add_argument("--out", required=True, help="calibration JSON to write")
+    source.add_argument("--hardware", metavar="LAB.yaml",
+                        help="lab file: its spectroradiometer, its display's monitor and calibration file")
+    parser.add_argument("--out", help="calibration JSON to write (default with --hardware: its display.calibration)")
+    parser.add_argument("--monitor", type=int, metavar="N",
+                        help="monitor the patches cover (glfw's order; default: the lab file's, 0)")
     parser.add_argument("--angles", action="store_true", help="also measure the landscape and portrait sweeps")
     parser.add_argument("--angle-max-deg", type=float, default=30.0, help="largest sweep angle (default 30)")
     parser.add_argument("--angle-step-deg", type=float, default=5.0, help="sweep step (default 5)")
@@ -86,6 +94,8 @@ def _check(args: argparse.Namespace) -> None:
         raise InputError(f"--headroom must be in (0, 1], got {args.headroom}")
     if args.peak_cd_m2 is not None and args.peak_cd_m2 <= 0:
         raise InputError(f"--peak-cd-m2 must be positive, got {args.peak_cd_m2}")
+    if args.monitor is not None and args.monitor < 0:
+        raise InputError(f"--monitor must be >= 0, got {args.monitor}")
     if not 6 <= args.input_bits <= 16:
         raise InputError(f"--input-bits must be 6..16, got {args.input_bits}")
 
@@ -97,13 +107,13 @@ def run(args: argparse.Namespace) -> int:
     from surfacedisplay.lab.measure import run_plan  # noqa: PLC0415 - loaded when the command runs
 
     _check(args)
-    device = _parse_instrument(args.instrument)
+    device, monitor, out = _instrument(args)
     angles = None
     if args.angles:
         steps = int(round(args.angle_max_deg / args.angle_step_deg))
         angles = [args.angle_step_deg * k for k in range(-steps, steps + 1)]
     started = time.perf_counter()
-    rig = _open_rig(device, args)
+    rig = _open_rig(device, args, monitor)
     try:
         # The plan lies on the grid of the framebuffer actually granted.
         input_bits = int(getattr(rig, "input_bits", args.input_bits))
@@ -149,7 +159,7 @@ def run(args: argparse.Namespace) -> int:
         accuracy=accuracy,
         settings=settings,
     )
-    path = calibration_io.write_calibration(args.out, calibration)
+    path = calibration_io.write_calibration(out, calibration)
     elapsed_s = time.perf_counter() - started
     result = {
         "out": str(path),
@@ -176,8 +186,35 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _open_rig(device: str | None, args: argparse.Namespace) -> SimulatedRig | InstrumentRig:
-    """The PR-655 on ``device`` with a patch window, or the simulated rig when ``device`` is None."""
+def _instrument(args: argparse.Namespace) -> tuple[str | None, int, str]:
+    """The instrument's serial device (None: simulated), the monitor and the file to write.
+
+    Raises
+    ------
+    InputError
+        When the lab file names no spectroradiometer (outside a simulated lab),
+        or nothing says where to write.
+    """
+    from surfacedisplay.devices.lab_file import load_lab_file  # noqa: PLC0415 - loaded when the command runs
+
+    if args.hardware is None:
+        if args.out is None:
+            raise InputError("--out CAL.json is needed with --instrument")
+        return _parse_instrument(args.instrument), 0 if args.monitor is None else args.monitor, args.out
+    lab = load_lab_file(args.hardware)
+    instrument = lab.spectroradiometer
+    if instrument is None and not lab.simulate:
+        raise InputError(f"{args.hardware}: names no spectroradiometer (spectroradiometer: {{driver: pr655, "
+                         "port: /dev/ttyACM0}})")
+    out = args.out if args.out is not None else lab.display.calibration
+    if out is None:
+        raise InputError(f"{args.hardware}: no display.calibration to write; give --out CAL.json")
+    monitor = lab.display.monitor if args.monitor is None else args.monitor
+    return (None if lab.simulate or instrument is None else instrument.port), monitor, str(out)
+
+
+def _open_rig(device: str | None, args: argparse.Namespace, monitor: int = 0) -> SimulatedRig | InstrumentRig:
+    """The PR-655 on ``device`` with a patch window on ``monitor``, or the simulated rig when ``device`` is None."""
     from surfacedisplay.display import patch_window  # noqa: PLC0415 - loaded when the command runs
     from surfacedisplay.lab import pr655_twin, rigs, simulated_panel  # noqa: PLC0415 - loaded when the command runs
 
@@ -185,7 +222,7 @@ def _open_rig(device: str | None, args: argparse.Namespace) -> SimulatedRig | In
         exposure = 5 if args.exposure_ms is None else args.exposure_ms
         panel = simulated_panel.SimulatedPanel.default(input_bits=args.input_bits)
         return rigs.SimulatedRig(panel, noise=pr655_twin.InstrumentNoise(), exposure_ms=exposure, seed=args.seed)
-    window = patch_window.PatchWindow(bits=args.input_bits)
+    window = patch_window.PatchWindow(monitor, bits=args.input_bits)
     try:
         return rigs.InstrumentRig(device, window, exposure_ms=0 if args.exposure_ms is None else args.exposure_ms)
     except BaseException:

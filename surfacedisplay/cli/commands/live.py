@@ -1,7 +1,12 @@
 """``surfacedisplay live``: the surface display, live — sensors in, frames out, in a full-screen window.
 
     surfacedisplay live SCENE.yaml --simulate [--motion demo] [--faults] [--log frames.jsonl]
-    surfacedisplay live SCENE.yaml --hardware HW.yaml --calibration CAL.json [--monitor 1]
+    surfacedisplay live SCENE.yaml --hardware LAB.yaml [--monitor 1] [--calibration CAL.json]
+
+With ``--hardware`` the lab file's display section gives the monitor, the
+window size, the calibration, the refresh rate and vsync wherever the
+command line does not, and its sensors (their twins with ``simulate: true``)
+drive the scene (:mod:`surfacedisplay.devices.lab_file`).
 
 Each frame takes the latest sensor state (booth source and channel values,
 observer, display pose) into the scene, renders it with the GPU renderer
@@ -50,17 +55,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     devices = parser.add_mutually_exclusive_group(required=True)
     devices.add_argument("--simulate", action="store_true", help="use the simulated twins of the three sensors")
-    devices.add_argument("--hardware", metavar="HW.yaml", help="hardware file naming each sensor's driver and port")
+    devices.add_argument("--hardware", metavar="LAB.yaml",
+                         help="lab file: its sensors, and its display section as the defaults of the options below")
     parser.add_argument(
         "--calibration",
         metavar="CAL.json",
         help="display calibration from 'surfacedisplay calibrate' "
-        "(default: calibrate the simulated display on the spot)",
+        "(default: the lab file's, else calibrate the simulated display on the spot)",
     )
     parser.add_argument(
-        "--monitor", type=int, default=0, metavar="N", help="monitor for full screen (glfw's order, default 0)"
+        "--monitor", type=int, metavar="N", help="monitor for full screen (glfw's order; default: the lab file's, 0)"
     )
-    parser.add_argument("--windowed", type=_size, metavar="WxH", help="a window of this size instead of full screen")
+    parser.add_argument("--windowed", type=_size, metavar="WxH",
+                        help="a window of this size instead of full screen (default: the lab file's window)")
     parser.add_argument("--frames", type=int, metavar="N", help="stop after N frames")
     parser.add_argument("--seconds", type=float, metavar="S", help="stop after S seconds")
     parser.add_argument("--log", metavar="FILE", help="frame log to write (JSON Lines, one record per frame)")
@@ -87,7 +94,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--refresh-hz",
         type=float,
-        help="refresh rate for pacing and dropped frames (default: the monitor's, 60 if unknown)",
+        help="refresh rate for pacing and dropped frames (default: the lab file's, else the monitor's, 60 if unknown)",
     )
     parser.add_argument(
         "--check-every",
@@ -113,6 +120,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Handler of ``surfacedisplay live``."""
     from surfacedisplay.app import session as live  # noqa: PLC0415 - loaded when the command runs
+    from surfacedisplay.devices.lab_file import load_lab_file  # noqa: PLC0415 - loaded when the command runs
 
     if args.frames is not None and args.frames < 1:
         raise InputError(f"--frames must be a positive integer, got {args.frames}")
@@ -120,27 +128,19 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--seconds must be positive, got {args.seconds}")
     if args.check_every < 0:
         raise InputError(f"--check-every must be >= 0, got {args.check_every}")
-    config = live.LiveConfig(
-        scene=args.scene,
-        simulate=args.simulate,
-        hardware=args.hardware,
-        monitor=args.monitor,
-        windowed_size=args.windowed,
-        frames=args.frames,
-        seconds=args.seconds,
-        log=args.log,
-        calibration=args.calibration,
-        motion=args.motion,
-        faults=args.faults,
-        late_latch=args.late_latch,
-        sync_latch=args.sync_latch,
-        refresh_hz=args.refresh_hz,
-        check_every=args.check_every,
-        warmup_s=args.warmup,
-        flare=not args.no_flare,
-        vsync=not args.no_vsync,
-        direct=args.direct,
-    )
+    options = {
+        "frames": args.frames, "seconds": args.seconds, "log": args.log, "motion": args.motion,
+        "faults": args.faults, "late_latch": args.late_latch, "sync_latch": args.sync_latch,
+        "check_every": args.check_every, "warmup_s": args.warmup, "flare": not args.no_flare, "direct": args.direct,
+    }
+    display = {"monitor": args.monitor, "windowed_size": args.windowed, "calibration": args.calibration,
+               "refresh_hz": args.refresh_hz}
+    if args.hardware is not None:
+        lab = load_lab_file(args.hardware)
+        config = live.LiveConfig.for_lab(lab, args.scene, **display, vsync=False if args.no_vsync else None, **options)
+    else:
+        config = live.LiveConfig(scene=args.scene, simulate=args.simulate, **{**display, "monitor": args.monitor or 0},
+                                 vsync=not args.no_vsync, **options)
     with live.LiveSession(config) as session:
         summary = session.summary(session.run())
     if args.json:

@@ -1,4 +1,4 @@
-"""The schemas built on config.spec: scenes and both hardware files (positions, did-you-mean, units, combining)."""
+"""The schemas built on config.spec: scenes and the lab file in its older formats (positions, did-you-mean, units)."""
 
 from __future__ import annotations
 
@@ -6,11 +6,10 @@ import textwrap
 
 import pytest
 
-from experiments.session import hardware as session_hardware
 from surfacedisplay.config.errors import ConfigError
-from surfacedisplay.config.reader import load_yaml, parse_yaml
+from surfacedisplay.config.reader import parse_yaml
 from surfacedisplay.config.spec import Field, Obj, Str, Vector
-from surfacedisplay.lab import hardware as lab_hardware
+from surfacedisplay.devices.lab_file import load_lab_file
 from surfacedisplay.render import scene_yaml
 
 
@@ -78,12 +77,11 @@ def test_session_hardware_unknown_key_with_did_you_mean(tmp_path):
     path = tmp_path / "hw.yaml"
     path.write_text("presenter: {kind: simulated}\nresponse:\n  device: xid\n  prot: /dev/ttyUSB0\n")
     with pytest.raises(ConfigError) as info:
-        session_hardware.load_hardware(path)
+        load_lab_file(path)
     assert str(info.value).startswith(f"{path}:4:3: response.prot: unknown key (did you mean 'port'?)")
 
 
-def test_the_two_hardware_schemas_combine_into_one_lab_file(tmp_path):
-    lab = Obj({**session_hardware.HARDWARE_FIELDS, **lab_hardware.HARDWARE_FIELDS}, description="one lab file")
+def test_the_two_older_hardware_formats_are_one_lab_file(tmp_path):
     path = tmp_path / "lab.yaml"
     path.write_text(textwrap.dedent("""\
         presenter: {kind: simulated}
@@ -94,19 +92,14 @@ def test_the_two_hardware_schemas_combine_into_one_lab_file(tmp_path):
           sensor_to_display_deg: [0, 0, 90]
         head_tracker: {driver: opentrack, port: 4243}
         """))
-    document = load_yaml(path, lab)
-    session = session_hardware.build_hardware(document)
-    sensors = lab_hardware.build_hardware(document, path)
-    assert session.presenter_kind == "simulated" and session.response == {"device": "xid", "port": "/dev/ttyUSB0"}
-    assert set(sensors.devices) == {"accelerometer", "head_tracker"}
-    assert sensors.devices["head_tracker"].options == {"port": 4243}
-    assert sensors.devices["accelerometer"].where == f"{path}:3"
-    nested = Obj({"session": Field(session_hardware.HARDWARE), "sensors": Field(lab_hardware.HARDWARE)})
-    path.write_text("session: {presenter: {kind: simulated}, response: {device: keypad, vendor_id: '0x05a4'}}\n"
-                    "sensors: {head_tracker: {driver: opentrack}}\n")
-    document = load_yaml(path, nested)
-    assert set(lab_hardware.build_hardware(document, path, at=("sensors",)).devices) == {"head_tracker"}
-    assert session_hardware.build_hardware(document, at=("session",)).response["vendor_id"] == 0x05A4
-    path.write_text("session: {presenter: {kind: simulated}, response: {device: keypad, vendor_id: 0x1ffff}}\n")
-    with pytest.raises(ConfigError, match=r"lab.yaml:1:79: session.response.vendor_id: 131071 is above the maximum"):
-        load_yaml(path, nested)
+    lab = load_lab_file(path)
+    assert lab.display.presenter == "simulated" and lab.response.device == "xid"
+    assert lab.response.options == {"port": "/dev/ttyUSB0"}
+    assert set(lab.sensors.devices) == {"accelerometer", "head_tracker"}
+    assert lab.sensors.devices["head_tracker"].options == {"port": 4243}
+    assert lab.sensors.devices["accelerometer"].where == f"{path}:3"
+    path.write_text("presenter: {kind: simulated}\nresponse: {device: keypad, vendor_id: '0x05a4', product_id: 1}\n")
+    assert load_lab_file(path).response.options["vendor_id"] == 0x05A4
+    path.write_text("presenter: {kind: simulated}\nresponse: {device: keypad, vendor_id: 0x1ffff, product_id: 1}\n")
+    with pytest.raises(ConfigError, match=r"lab.yaml:2:39: response.vendor_id: 131071 is above the maximum"):
+        load_lab_file(path)

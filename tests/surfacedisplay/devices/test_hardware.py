@@ -11,9 +11,10 @@ import pytest
 from surfacedisplay.devices.accelerometer import Accelerometer
 from surfacedisplay.devices.base import poll_until, read_raw_log
 from surfacedisplay.devices.head_tracker import DEFAULT_PORT, HeadTracker
+from surfacedisplay.devices.lab_file import HardwareConfig, load_lab_file
 from surfacedisplay.devices.spectrometer import OceanOpticsSpectrometer, PR655Spectrometer, SerialBoothSpectrometer
 from surfacedisplay.errors import InputError
-from surfacedisplay.lab.hardware import HardwareConfig, load_hardware, open_devices
+from surfacedisplay.lab.hardware import open_devices
 from tests.surfacedisplay.devices.waiting import TIMEOUT_S
 
 FULL = """\
@@ -37,6 +38,11 @@ raw_log_dir: logs
 """
 
 
+def load_sensors(path):
+    """The sensors of a lab file (an older sensors-only file here)."""
+    return load_lab_file(path).sensors
+
+
 def write(tmp_path, text: str, name: str = "hw.yaml"):
     path = tmp_path / name
     path.write_text(textwrap.dedent(text), encoding="utf-8")
@@ -45,7 +51,7 @@ def write(tmp_path, text: str, name: str = "hw.yaml"):
 
 def test_full_file_loads_with_checked_options(tmp_path):
     (tmp_path / "cal.csv").write_text("# wavelength_nm,factor\n340,1e-7\n1020,2e-7\n", encoding="utf-8")
-    config = load_hardware(write(tmp_path, FULL))
+    config = load_sensors(write(tmp_path, FULL))
     assert set(config.devices) == {"spectrometer", "head_tracker", "accelerometer"}
     spectrometer = config.devices["spectrometer"]
     assert spectrometer.driver == "ocean_optics" and spectrometer.options["integration_time_ms"] == 50.0
@@ -69,7 +75,7 @@ def test_real_drivers_are_made_with_the_configured_ports(tmp_path):
         accelerometer: {driver: serial, port: /dev/ttyACM3, baudrate: 57600}
         """,
     )
-    devices = open_devices(load_hardware(path))
+    devices = open_devices(load_sensors(path))
     assert isinstance(devices.spectrometer, PR655Spectrometer) and devices.spectrometer.port == "/dev/ttyUSB7"
     assert isinstance(devices.head_tracker, HeadTracker)
     assert devices.head_tracker.transport.host == "127.0.0.1" and devices.head_tracker.transport.port == DEFAULT_PORT
@@ -86,7 +92,8 @@ def test_real_drivers_are_made_with_the_configured_ports(tmp_path):
         ("- a\n- b\n", "hw.yaml:1:1: expected a mapping, got a list"),
         ("", "empty hardware file"),
         ("raw_log_dir: logs\n", "hw.yaml:1:1: names no device"),
-        ("camera:\n  driver: x\n", "hw.yaml:1:1: camera: unknown key; allowed: spectrometer, head_tracker"),
+        ("lamp:\n  driver: x\n", "hw.yaml:1:1: lamp: unknown key; allowed: schema_version, name, simulate, display, "
+                                  "spectrometer, head_tracker"),
         ("head_trackr:\n  driver: x\n", "hw.yaml:1:1: head_trackr: unknown key (did you mean 'head_tracker'?)"),
         ("spectrometer:\n  port: /dev/x\n", "hw.yaml:2:3: spectrometer: missing required key 'driver'"),
         ("head_tracker:\n  driver: trackir\n", "hw.yaml:2:11: head_tracker.driver: unknown value 'trackir'"),
@@ -135,7 +142,7 @@ def test_real_drivers_are_made_with_the_configured_ports(tmp_path):
 def test_bad_files_give_one_line_with_file_line_and_field(tmp_path, text, expected):
     path = write(tmp_path, text)
     with pytest.raises(InputError) as info:
-        load_hardware(path)
+        load_sensors(path)
     message = str(info.value)
     assert "\n" not in message
     assert expected in message, message
@@ -143,7 +150,7 @@ def test_bad_files_give_one_line_with_file_line_and_field(tmp_path, text, expect
 
 def test_missing_file_is_an_input_error(tmp_path):
     with pytest.raises(InputError, match="absent.yaml: file not found"):
-        load_hardware(tmp_path / "absent.yaml")
+        load_sensors(tmp_path / "absent.yaml")
 
 
 def test_no_file_without_simulate_is_refused():
@@ -175,7 +182,7 @@ def test_simulate_without_file_runs_all_three_twins(tmp_path):
 
 def test_simulate_uses_the_configured_driver_code_and_logs_raw_traffic(tmp_path):
     (tmp_path / "cal.csv").write_text("340,1e-7\n1020,2e-7\n", encoding="utf-8")
-    config = load_hardware(write(tmp_path, FULL))
+    config = load_sensors(write(tmp_path, FULL))
     with open_devices(config, simulate=True) as devices:
         assert isinstance(devices.spectrometer, OceanOpticsSpectrometer)
         assert devices.head_tracker.transport.port == 0, "a simulated tracker never takes the real port"
@@ -244,7 +251,7 @@ def test_devices_command_records_references_for_the_classifier(tmp_path, capsys)
         assert np.linalg.norm(spectrum - truth[name]) / np.linalg.norm(truth[name]) < 0.02
         assert SourceClassifier(recorded).update(truth[name]).source == name
     capsys.readouterr()
-    config = load_hardware(
+    config = load_sensors(
         write(tmp_path, f"spectrometer:\n  driver: serial\n  port: /dev/x\n  references: {refs.name}\n")
     )
     devices = open_devices(config)
@@ -252,5 +259,5 @@ def test_devices_command_records_references_for_the_classifier(tmp_path, capsys)
     devices.close()
     bad = write(tmp_path, "spectrometer:\n  driver: serial\n  port: /dev/x\n  references: nope.csv\n", "bad.yaml")
     expected = "bad.yaml:4:15: spectrometer.references: cannot read reference spectra: .*nope.csv: file not found"
-    with pytest.raises(InputError, match=expected):
-        load_hardware(bad)
+    with pytest.raises(InputError, match=expected):  # read when the devices open (the classifier reads them)
+        open_devices(load_sensors(bad))

@@ -29,7 +29,7 @@ class FakeGlfw(types.SimpleNamespace):
 
 
 def test_key_names_cover_the_protocol_vocabulary():
-    from experiments.protocol.vocabulary import KEYBOARD_KEYS
+    from surfacedisplay.devices.keyboard import KEYBOARD_KEYS
 
     assert set(key_names(glfw).values()) == set(KEYBOARD_KEYS)
 
