@@ -29,19 +29,11 @@ stimulus:
     chart: ColorChecker N Ohta
     texel_mm: 4
 response:
-  device: keypad
-  keys:
-    "1": r1
-    "2": r2
-    "3": r3
-    "4": r4
-    "5": r5
-    "6": r6
-    "7": r7
-    enter: continue
-    "0": abort
+  roles: [r1, r2, r3, r4, r5, r6, r7, continue, abort]   # keypad: the digits 1-7, Enter, 0
 instructions:
-  start: Compare the chart on the display with the real chart beside it. Rate the match from 1 (poor) to 7 (indistinguishable).
+  start: >-
+    Compare the chart on the display with the real chart beside it. Rate the match from
+    {key:r1} (poor) to {key:r7} (indistinguishable).
 simulation:
   response_time_s: 2.0
   observer:

@@ -31,14 +31,11 @@ stimulus:
     margin_mm: 10
     texel_mm: 2
 response:
-  device: keypad
-  keys:
-    "4": left
-    "6": right
-    enter: continue
-    "0": abort
+  roles: [left, right, continue, abort]   # mapped to the device's keys by the lab's hardware file
 instructions:
-  start: Two grey samples are shown side by side. Press 4 if the left one looks glossier, 6 if the right one does.
+  start: >-
+    Two grey samples are shown side by side. Press {key:left} if the left one looks glossier,
+    {key:right} if the right one does.
 breaks:
   every_trials: 63
 simulation:

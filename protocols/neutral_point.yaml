@@ -70,23 +70,17 @@ stimulus:
     texture_seed: 1
     recovery: Otsu 2018
 response:
-  device: keypad
-  keys:
-    "8": up
-    "2": down
-    "4": left
-    "6": right
-    "5": select
-    enter: continue
-    "0": abort
+  # the roles the answers take; the lab's hardware file maps them to its device's keys
+  # (keypad: 8 up, 2 down, 4 left, 6 right, 5 select, Enter continue, 0 abort)
+  roles: [up, down, left, right, select, continue, abort]
 instructions:
   start: >
-    Each array shows 21 coloured patches. Move the frame with 8 (up), 2 (down), 4 (left) and
-    6 (right), and press 5 on the patch that looks most neutral -- neither reddish, greenish,
-    yellowish nor bluish. Press Enter to begin.
+    Each array shows 21 coloured patches. Move the frame with {key:up} (up), {key:down} (down),
+    {key:left} (left) and {key:right} (right), and press {key:select} on the patch that looks most
+    neutral -- neither reddish, greenish, yellowish nor bluish. Press {key:continue} to begin.
 breaks:
   between_blocks: true
-  message: The booth light changes now. Look around the booth for a minute, then press Enter.
+  message: The booth light changes now. Look around the booth for a minute, then press {key:continue}.
 simulation:
   response_time_s: 0.4
   observer:

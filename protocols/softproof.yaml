@@ -33,17 +33,11 @@ stimulus:
     relief_mm: 0.15
     canvas_pitch_mm: 4
 response:
-  device: keypad
-  keys:
-    "1": r1
-    "2": r2
-    "3": r3
-    "4": r4
-    "5": r5
-    enter: continue
-    "0": abort
+  roles: [r1, r2, r3, r4, r5, continue, abort]   # keypad: the digits 1-5, Enter, 0
 instructions:
-  start: Look at the print as you would judge a proof, tilting the display as you like. Rate it from 1 (unacceptable) to 5 (excellent).
+  start: >-
+    Look at the print as you would judge a proof, tilting the display as you like. Rate it from
+    {key:r1} (unacceptable) to {key:r5} (excellent).
 simulation:
   response_time_s: 3.0
   observer:

@@ -36,6 +36,7 @@ from experiments.session.runner import run_session
 from experiments.storage import SessionStore
 from experiments.storage.psychds import export
 from experiments.tasks.neutral_point import NeutralPoint
+from surfacedisplay.devices.lab_file import ResponseSettings
 from surfacedisplay.errors import InputError
 from surfacedisplay_demo.calibration import simulated_display_model
 from surfacedisplay_demo.figure import adaptation_figure, degree_table
@@ -94,7 +95,7 @@ def run_demo(out: str | Path, *, subjects: int = 3, renderer: str = "auto", prot
     started = time.perf_counter()
     out = Path(out)
     _prepare_folder(out)
-    protocol = Protocol.load(protocol_path or default_protocol())
+    protocol = Protocol.load(protocol_path or default_protocol()).for_device(ResponseSettings.default("keypad"))
     observer_parameters = dict(protocol.simulation.get("observer", {}))
     observer = NeutralPointObserver.from_parameters(observer_parameters)
     rt_s = float(protocol.simulation.get("response_time_s", 0.5))

@@ -31,6 +31,7 @@ def handle_check(args: argparse.Namespace) -> int:
         "conditions": len(design.conditions), "blocks": [b.name for b in design.blocks],
         "task": protocol.task_name, "generator": protocol.generator,
         "procedures": [p.name for p in protocol.procedures], "device": protocol.response.device,
+        "roles": list(protocol.response.roles),
     }
     if args.json:
         print(json.dumps(summary, indent=2))

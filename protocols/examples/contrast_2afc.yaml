@@ -17,7 +17,7 @@ design:
     - name: practice
       conditions: {base: 0.5}
       max_trials: 6
-      instructions: A few practice trials.
+      instructions: "A few practice trials: press {key:left} if the left patch is lighter, {key:right} if the right one is."
     - name: main
   counterbalance: latin_square
   interleave: random
@@ -43,12 +43,7 @@ procedures:
     n_reversals: 3
     max_value: 0.5
 response:
-  device: keypad
-  keys:
-    "4": left
-    "6": right
-    "0": abort
-    enter: continue
+  roles: [left, right, continue, abort]   # the lab's hardware file maps them to its device's keys
 breaks:
   every_trials: 20
 simulation:

@@ -417,6 +417,20 @@ class ResponseSettings:
     from_file: frozenset[str] = frozenset()
     where: str = "response.keys"
 
+    @classmethod
+    def default(cls, device: str) -> ResponseSettings:
+        """``device`` with its default keys (a response section naming only the device).
+
+        Examples
+        --------
+        >>> ResponseSettings.default("keypad").keys["select"]
+        '5'
+        """
+        if device not in DEFAULT_KEYS:
+            raise InputError(f"unknown response device {device!r}{did_you_mean(device, DEFAULT_KEYS)}; known: "
+                             + ", ".join(DEFAULT_KEYS))
+        return cls(device, keys=dict(DEFAULT_KEYS[device]))
+
 
 @dataclass(frozen=True)
 class LabHardware:
