@@ -1,21 +1,28 @@
 """What the ``run`` command does besides printing: load the protocol, build its devices, run the session.
 
-Imported when the command runs (not by ``surfacedisplay --help``).
+The session runs inside :meth:`~experiments.session.presenter.Presenter.host`
+(a windowed presenter keeps its display loop on the main thread while the
+session runs on a worker thread), with the experimenter's console on the
+terminal (:class:`~experiments.session.console.Console`: ``p`` pause, ``q``
+abort) when standard input is one. Imported when the command runs (not by
+``surfacedisplay --help``).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from experiments.protocol import Protocol
 from experiments.responses.base import ResponseSource
 from experiments.responses.devices import open_device
 from experiments.responses.simulated import SimulatedResponder, task_observer
+from experiments.session.console import Console
 from experiments.session.hardware import load_hardware
 from experiments.session.presenter import PRESENTERS, Presenter, PresenterContext, SimulatedPresenter
 from experiments.session.progress import Progress
-from experiments.session.runner import SessionResult, draw_seed, run_session
+from experiments.session.runner import SessionResult, draw_seed, run_session, session_label
 from experiments.storage import SessionStore
 from surfacedisplay.errors import InputError
 
@@ -41,16 +48,31 @@ def run_from_args(args: argparse.Namespace) -> SessionResult:
     if not args.simulate and not args.hardware:
         raise InputError("choose --simulate (no hardware) or --hardware HW.yaml")
     protocol = Protocol.load(args.protocol)
-    presenter, responder, calibration_id = build_devices(protocol, args)
     progress = Progress(sys.stderr if args.json else sys.stdout, quiet=args.quiet)
-    try:
-        with SessionStore(args.data) as store:
-            return run_session(protocol, subject=args.subject, store=store, presenter=presenter,
-                               responder=responder, seed=args.seed, session=args.session, resume=args.resume,
-                               calibration_id=calibration_id, progress=progress, export=not args.no_export)
-    finally:
-        responder.close()
-        presenter.close()
+    with SessionStore(args.data) as store:
+        args.session_label = session_label(store, protocol, args.subject, args.session, args.resume)
+        presenter, responder, calibration_id = build_devices(protocol, args)
+        try:
+            scale = time_scale(protocol, args, presenter)
+            with Console.for_terminal(sys.stdin) as console:
+                return presenter.host(lambda: run_session(
+                    protocol, subject=args.subject, store=store, presenter=presenter, responder=responder,
+                    seed=args.seed, session=args.session, resume=args.resume, calibration_id=calibration_id,
+                    progress=progress, export=not args.no_export, console=console, time_scale=scale))
+        finally:
+            responder.close()
+            presenter.close()
+
+
+def time_scale(protocol: Protocol, args: argparse.Namespace, presenter: Presenter) -> float:
+    """The factor on the session's display waits: ``simulation.time_scale`` in a simulated run, else 1.
+
+    A run is simulated with ``--simulate``, or when the presenter says its lab
+    is (``describe()["simulate"]``: a hardware file with ``simulate: true``,
+    every device its twin). A run on real devices waits in full.
+    """
+    simulated = bool(args.simulate) or bool(presenter.describe().get("simulate", False))
+    return float(protocol.simulation.get("time_scale", 1.0)) if simulated else 1.0
 
 
 def build_devices(protocol: Protocol, args: argparse.Namespace) -> tuple[Presenter, ResponseSource, str | None]:
@@ -67,7 +89,9 @@ def build_devices(protocol: Protocol, args: argparse.Namespace) -> tuple[Present
         policy = task_observer(protocol.task(), protocol.response.keys, observer, seed, rt_s)
         return SimulatedPresenter(), SimulatedResponder(policy, rt_s), None
     hardware = load_hardware(args.hardware)
-    presenter = PRESENTERS.get(hardware.presenter_kind)(PresenterContext(settings=hardware.presenter_settings))
+    context = PresenterContext(settings=hardware.presenter_settings, data_dir=Path(args.data),
+                               label=getattr(args, "session_label", "session"))
+    presenter = PRESENTERS.get(hardware.presenter_kind)(context)
     try:
         device = dict(hardware.response)
         kind = device.pop("device")

@@ -22,7 +22,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     devices.add_argument("--hardware", metavar="HW.yaml", help="presenter and response device set-up")
     parser.add_argument("--resume", action="store_true", help="continue the subject's unfinished session")
     parser.add_argument("--no-export", action="store_true", help="skip the Psych-DS export at the end")
-    parser.add_argument("--quiet", action="store_true", help="no progress output")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress output (on a terminal the experimenter's keys still work: p pause, q abort)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=handle)
 
@@ -32,12 +33,15 @@ def handle(args: argparse.Namespace) -> int:
     from experiments import cli_support  # noqa: PLC0415 - loaded when the command runs
 
     result = cli_support.run_from_args(args)
-    summary = {"status": result.status, "session": result.session_number, "trials": result.trials,
-               "seed": result.seed, "database": str(result.data_dir / "sessions.sqlite"),
+    kept = result.session_id is not None
+    summary = {"status": result.status, "session": result.session_number if kept else None,
+               "trials": result.trials, "seed": result.seed, "database": str(result.data_dir / "sessions.sqlite"),
                "psychds": None if result.psychds_dir is None else str(result.psychds_dir),
                "estimates": result.estimates}
     if args.json:
         print(json.dumps(summary, indent=2))
+    elif not args.quiet and not kept:
+        print(f"{result.status} before the first answered trial: no session was kept in {summary['database']}")
     elif not args.quiet:
         psychds_note = f"; Psych-DS export in {summary['psychds']}" if summary["psychds"] else ""
         print(f"{result.status}: {result.trials} trials of session {result.session_number} in {summary['database']}"

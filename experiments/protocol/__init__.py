@@ -10,10 +10,10 @@ parts and cross-checks), ``loader`` (file to fields), ``protocol``
 (:class:`Protocol`, :func:`load_protocol`, :func:`loads_protocol`).
 """
 
-from experiments.protocol.model import Block, Design, Factor, Metadata, ProcedureSpec, ResponseSpec
+from experiments.protocol.model import Adaptation, Block, Design, Factor, Metadata, ProcedureSpec, ResponseSpec
 from experiments.protocol.protocol import Protocol, load_protocol, loads_protocol
 from experiments.protocol.schema import json_schema
 from surfacedisplay.config.errors import ConfigError
 
-__all__ = ["Block", "Design", "Factor", "Metadata", "ProcedureSpec", "Protocol", "ConfigError",
+__all__ = ["Adaptation", "Block", "Design", "Factor", "Metadata", "ProcedureSpec", "Protocol", "ConfigError",
            "ResponseSpec", "json_schema", "load_protocol", "loads_protocol"]

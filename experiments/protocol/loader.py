@@ -12,6 +12,7 @@ builds it (this module does not import that one, so there is no cycle).
 from __future__ import annotations
 
 import hashlib
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -133,10 +134,7 @@ def build(data: dict[str, Any], text: str, file: str, top: Where) -> dict[str, A
                                   data["response"].get("timeout_s"), data["response"]["on_timeout"])
     metadata = data["metadata"]
     booth_source = data["booth"]["source"]
-    blocks = tuple(
-        model.Block(b.name, b.conditions, b.repeats, b.source or booth_source, b.instructions, b.max_trials)
-        for b in design.blocks
-    )
+    blocks = tuple(replace(b, source=b.source or booth_source) for b in design.blocks)
     design = model.Design(design.factors, design.conditions, blocks, design.order, design.seed,
                           design.counterbalance, design.interleave)
     return dict(
@@ -159,6 +157,7 @@ def build(data: dict[str, Any], text: str, file: str, top: Where) -> dict[str, A
         calibration=data.get("calibration"),
         simulation=dict(data["simulation"]),
         project_root=top.shared.root,
+        inter_trial=dict(data["inter_trial"]),
     )
 
 

@@ -54,8 +54,24 @@ class Factor:
 
 
 @dataclass(frozen=True)
+class Adaptation:
+    """An adaptation period: a countdown screen under the block's light before its first trial.
+
+    Attributes
+    ----------
+    seconds
+        Its length, s (real runs wait in full; simulated windowed runs scale it by ``simulation.time_scale``).
+    message
+        The text above the countdown.
+    """
+
+    seconds: float
+    message: str = ""
+
+
+@dataclass(frozen=True)
 class Block:
-    """A block: its conditions, repeats, booth source and instructions."""
+    """A block: its conditions, repeats, booth source, instructions and adaptation period."""
 
     name: str
     conditions: tuple[Mapping[str, Any], ...]
@@ -63,6 +79,7 @@ class Block:
     source: str
     instructions: str | None = None
     max_trials: int | None = None
+    adaptation: Adaptation | None = None
 
 
 @dataclass(frozen=True)
@@ -190,9 +207,17 @@ def build_design(data: Mapping[str, Any], root: Where) -> Design:
             raise root.at(path).error(
                 f"{len(chosen)} conditions x {block_repeats} repeats is more than {MAX_TRIALS} trials")
         blocks.append(Block(block["name"], chosen, block_repeats, block.get("source") or "",
-                            block.get("instructions"), block.get("max_trials")))
+                            block.get("instructions"), block.get("max_trials"),
+                            _adaptation(block.get("adaptation") or data.get("adaptation"))))
     return Design(factors, conditions, tuple(blocks), data["order"], data.get("seed"),
                   data["counterbalance"], data["interleave"])
+
+
+def _adaptation(data: Mapping[str, Any] | None) -> Adaptation | None:
+    """The adaptation period of a block's (or the design's) ``adaptation`` section; None for none or 0 s."""
+    if not data or float(data["seconds"]) <= 0.0:
+        return None
+    return Adaptation(float(data["seconds"]), str(data.get("message", "")))
 
 
 def build_procedures(data: list[Mapping[str, Any]] | None, root: Where) -> tuple[ProcedureSpec, ...]:

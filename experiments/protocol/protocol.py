@@ -44,6 +44,7 @@ class Protocol:
     calibration: Path | None
     simulation: Mapping[str, Any]
     project_root: Path = field(default=Path("."))
+    inter_trial: Mapping[str, Any] = field(default_factory=dict)
 
     @classmethod
     def load(cls, path: str | Path) -> Protocol:

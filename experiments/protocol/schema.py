@@ -61,6 +61,19 @@ SELECTION = MapOf(ByKind(scalar=LEVELS.item, list=ListOf(LEVELS.item, min_items=
                   key_pattern=IDENT, min_items=1, max_items=50,
                   description="{factor: level or [levels]}: the conditions of this block")
 
+#: Longest adaptation period, s.
+MAX_ADAPTATION_S = 3600.0
+
+ADAPTATION = Obj(
+    {
+        "seconds": Field(Num(minimum=0.0, maximum=MAX_ADAPTATION_S), required=True,
+                         description="length of the period, seconds (0: none)"),
+        "message": Field(Str(max_length=20_000), default="Look around the booth and let your eyes adapt.",
+                         description="shown above the countdown"),
+    },
+    description="an adaptation period before the block's first trial: a countdown screen under the block's light",
+)
+
 BLOCK = Obj(
     {
         "name": Field(Str(pattern=NAME), required=True),
@@ -69,6 +82,7 @@ BLOCK = Obj(
         "source": Field(Str(enum=BOOTH_SOURCES), description="booth source during the block"),
         "instructions": Field(Str(max_length=20_000)),
         "max_trials": Field(Int(1, MAX_TRIALS), description="stop the block after this many trials"),
+        "adaptation": Field(ADAPTATION, description="this block's adaptation period (default: design.adaptation)"),
     }
 )
 
@@ -86,6 +100,7 @@ DESIGN = Obj(
                                 description="block order across subjects"),
         "interleave": Field(Str(enum=["random", "sequential"]), default="random",
                             description="how a block's adaptive procedures take turns"),
+        "adaptation": Field(ADAPTATION, description="the adaptation period of every block that names none"),
     }
 )
 
@@ -209,13 +224,28 @@ PROTOCOL = Obj(
             ),
             default={},
         ),
+        "inter_trial": Field(
+            Obj(
+                {
+                    "blank_s": Field(Num(minimum=0.0, maximum=60.0), default=0.0,
+                                     description="seconds between an answer and the next stimulus"),
+                    "mask": Field(Bool(), default=False,
+                                  description="show a pattern mask instead of a uniform grey blank"),
+                }
+            ),
+            default={}, description="what the screen shows between trials",
+        ),
         "booth": Field(Obj({"source": Field(Str(enum=BOOTH_SOURCES), default="off",
                                             description="booth source of blocks that name none")}),
                        default={}),
         "calibration": Field(RelPath(), description="display calibration file"),
         "simulation": Field(Obj({"observer": Field(AnyValue(), default={}),
-                                 "response_time_s": Field(Num(minimum=0.0, maximum=60.0), default=0.5)}),
-                            default={}, description="the model observer of --simulate runs"),
+                                 "response_time_s": Field(Num(minimum=0.0, maximum=60.0), default=0.5),
+                                 "time_scale": Field(Num(minimum=0.0, maximum=100.0), default=1.0,
+                                                     description="factor on the display waits (adaptation, "
+                                                                 "inter-trial blank) of simulated windowed runs; "
+                                                                 "a real run waits in full")}),
+                            default={}, description="the model observer of simulated runs"),
     },
     description="A SurfaceDisplay experiment protocol",
 )

@@ -222,6 +222,29 @@ class Engine:
             result[name] = entry
         return result
 
+    def planned_trials(self) -> tuple[int, bool]:
+        """How many trials the whole session has: ``(count, exact)``.
+
+        Exact for constant stimuli and for procedures that stop after a set
+        number of trials (QUEST+, an up-down staircase with ``n_trials`` and no
+        reversal rule); otherwise an estimate (an up-down staircase is counted
+        at ``n_trials``, or at :data:`TRIALS_PER_REVERSAL` trials a reversal),
+        capped by each block's ``max_trials``.
+        """
+        total, exact = 0, True
+        for block in self.protocol.design.blocks:
+            if self.protocol.uses_procedures:
+                counts = [_expected_trials(spec) for spec in self.protocol.procedures]
+                block_trials = sum(n for n, _ in counts) * len(block.conditions) * block.repeats
+                block_exact = all(known for _, known in counts)
+            else:
+                block_trials, block_exact = len(block.conditions) * block.repeats, True
+            if block.max_trials is not None:
+                block_trials = min(block_trials, block.max_trials)
+            total += block_trials
+            exact = exact and block_exact
+        return total, exact
+
     # -- state -------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
         """Where the plan stands (JSON-able); the protocol and seed are stored beside it."""
@@ -251,3 +274,22 @@ class Engine:
         except (KeyError, TypeError, ValueError) as error:
             raise InputError(f"the stored session state is damaged: {error}") from None
         return engine
+
+
+#: Trials an up-down staircase takes a reversal, for the estimate of a session's length (an assumption:
+#: a 1-up/N-down staircase near its target reverses every few trials).
+TRIALS_PER_REVERSAL = 4
+
+
+def _expected_trials(spec: Any) -> tuple[int, bool]:
+    """Trials one instance of a procedure takes: ``(count, exact)``."""
+    settings = spec.settings
+    n_trials = settings.get("n_trials")
+    n_reversals = settings.get("n_reversals")
+    if spec.type == "quest_plus":
+        return int(n_trials), True
+    if n_trials is not None and not n_reversals:
+        return int(n_trials), True
+    if n_trials is not None:
+        return int(n_trials), False
+    return TRIALS_PER_REVERSAL * int(n_reversals or 1), False

@@ -1,21 +1,38 @@
 """The session runner: stimulus -> render -> swap -> response -> update -> record.
 
-:func:`run_session` runs one session of a protocol for a subject:
+:func:`run_session` runs one session of a protocol for a subject (the
+``run`` command calls it inside :meth:`Presenter.host`, so a windowed
+presenter keeps its display running on the main thread meanwhile):
 
-1. opens (or, with ``resume``, reopens) the session row in the store, with
-   the protocol text and hash, software version, calibration id, seed and
-   devices;
-2. for every trial of the :class:`~experiments.session.plan.Engine`: lets the
+1. chooses the session (a new one, or with ``resume`` the subject's
+   unfinished one) and, for a new one, *drafts* its row -- protocol text and
+   hash, software version, calibration id, seed, devices -- which the store
+   writes in the transaction of the first answered trial, so a run that
+   fails, is aborted or is killed before any trial was answered leaves no
+   session behind;
+2. shows the start instructions, and before each block its instructions (or
+   a break) and its adaptation period (a countdown screen under the block's
+   light, :meth:`Presenter.screen` then :meth:`Presenter.wait`; scaled by
+   ``time_scale`` in simulated windowed runs; also before the first trial of
+   a resumed block, since the observer has been away);
+3. for every trial of the :class:`~experiments.session.plan.Engine`: lets the
    task build the stimulus parameters, has the generator build the stimulus,
-   switches the booth source, shows it (the presenter returns the swap time),
-   arms the response source at that swap, maps keys to actions through the
-   protocol's key map until the task says the trial is done, updates the
-   procedure, and commits the trial row with the engine state -- before the
-   next stimulus is shown (the commit runs on the store's writer thread while
-   the next stimulus is planned, built and rendered, and the swap waits for it);
-3. honours instructions, breaks (every N trials and between blocks) and the
-   ``abort`` action (the session is marked aborted and can be resumed);
-4. marks the session finished and exports it to Psych-DS.
+   switches the booth source, shows it (the presenter returns the onset
+   flip's time), arms the response source at that flip, maps keys to actions
+   through the protocol's key map until the task says the trial is done,
+   updates the procedure, and commits the trial row with the engine state --
+   before the next stimulus is shown (the commit runs on the store's writer
+   thread while the inter-trial blank or mask is up and the next stimulus is
+   planned, built and uploaded; the flip waits for it). The row carries the
+   trial's timing: the onset flip, every key event with its arrival stamp
+   (taken in the device's reader thread), the response time from onset, and
+   the frames dropped and late switches during the trial (the presenter's
+   :meth:`~experiments.session.presenter.Presenter.frames` before and after);
+4. honours breaks (every N trials and between blocks), the ``abort`` key and
+   the experimenter's console (:class:`~experiments.session.console.Console`:
+   pause at the next trial boundary, abort at once) -- an aborted session
+   keeps every answered trial and can be resumed;
+5. shows the end screen, marks the session finished and exports it to Psych-DS.
 
 A resumed session restores the engine state of its last committed trial and
 continues with the same random sequence: every per-trial generator is seeded
@@ -33,12 +50,14 @@ from typing import Any
 
 import numpy as np
 
+from experiments.protocol.model import Block
 from experiments.protocol.protocol import Protocol
 from experiments.responses.base import Query, ResponseSource
-from experiments.session.plan import Engine, block_order
-from experiments.session.presenter import Presenter, Screen
+from experiments.session.console import Console
+from experiments.session.plan import Engine, PlannedTrial, block_order
+from experiments.session.presenter import FrameCounts, Presenter, Screen
 from experiments.session.progress import Progress
-from experiments.storage.db import SessionStore, utc_now
+from experiments.storage.db import SessionDraft, SessionStore, utc_now
 from experiments.storage.psychds import export as export_psychds
 from experiments.tasks.base import Continue, Done, Outcome, TrialContext
 from stimuli.registry import GENERATORS
@@ -47,13 +66,15 @@ from surfacedisplay.errors import DeviceError, InputError
 
 MAX_STEPS_PER_TRIAL = 100_000
 POLL_INTERVAL_S = 0.05
+#: What the subject reads while the experimenter has paused the session.
+PAUSE_TEXT = "Paused. The session goes on in a moment."
 
 
 @dataclass(frozen=True)
 class SessionResult:
-    """How a session ended."""
+    """How a session ended (``session_id`` None: it ended before a trial was answered and nothing was kept)."""
 
-    session_id: int
+    session_id: int | None
     session_number: int
     status: str
     trials: int
@@ -64,7 +85,7 @@ class SessionResult:
 
 
 class Aborted(Exception):
-    """The subject pressed the abort key."""
+    """The subject pressed the abort key, or the experimenter ``q`` on the console."""
 
 
 def draw_seed() -> int:
@@ -105,7 +126,7 @@ def _choose_session(store: SessionStore, protocol: Protocol, subject: str, sessi
 def run_session(protocol: Protocol, *, subject: str, store: SessionStore, presenter: Presenter,
                 responder: ResponseSource, seed: int | None = None, session: int | None = None,
                 resume: bool = False, calibration_id: str | None = None, progress: Progress | None = None,
-                export: bool = True) -> SessionResult:
+                export: bool = True, console: Console | None = None, time_scale: float = 1.0) -> SessionResult:
     """Run (or resume) one session; see the module docstring.
 
     Parameters
@@ -131,6 +152,12 @@ def run_session(protocol: Protocol, *, subject: str, store: SessionStore, presen
         Terminal progress (quiet when None).
     export
         Write the Psych-DS export at the end.
+    console
+        The experimenter's pause and abort keys (none when None).
+    time_scale
+        Factor on the display waits (adaptation periods, inter-trial blanks):
+        the protocol's ``simulation.time_scale`` in a simulated windowed run,
+        1 in a real one.
 
     Raises
     ------
@@ -139,17 +166,20 @@ def run_session(protocol: Protocol, *, subject: str, store: SessionStore, presen
     """
     if not re.fullmatch(r"[A-Za-z0-9]{1,64}", subject or ""):
         raise InputError(f"--subject {subject!r}: use 1-64 letters and digits (it names the Psych-DS files)")
+    if not 0.0 <= float(time_scale) < float("inf"):
+        raise InputError(f"time_scale must be finite and >= 0, got {time_scale!r}")
     progress = progress or Progress(quiet=True)
     row = _choose_session(store, protocol, subject, session, resume)
     devices = {"presenter": presenter.describe(), "response": responder.describe()}
+    target: int | SessionDraft
     if row is not None:
         if seed is not None and seed != row.seed:
             raise InputError(f"session {row.session_number} was started with seed {row.seed}, not {seed}")
         seed = row.seed
-        session_id, session_number = row.id, row.session_number
-        last = store.last_state(session_id)
+        target, session_number = row.id, row.session_number
+        last = store.last_state(row.id)
         engine = Engine(protocol, seed, row.block_order) if last is None else Engine.from_dict(protocol, seed, last[1])
-        store.set_status(session_id, "running")
+        store.set_status(row.id, "running")
         store.event("resumed", {"after_trial": None if last is None else last[0], "devices": devices})
         progress.note(f"resuming session {session_number} of {subject} after {engine.trials_done} trials")
     else:
@@ -158,10 +188,9 @@ def run_session(protocol: Protocol, *, subject: str, store: SessionStore, presen
                                                    else draw_seed()))
         if not 0 <= seed < 2**63:
             raise InputError(f"--seed {seed}: must be in 0 .. 2**63-1")
-        numbers = [s.session_number for s in store.sessions(protocol.metadata.name, subject)]
-        session_number = session if session is not None else max(numbers, default=0) + 1
+        session_number = session if session is not None else next_session_number(store, protocol, subject)
         order = block_order(protocol, subject)
-        session_id = store.create_session(
+        target = store.draft_session(
             study=protocol.metadata.name, subject=subject, session_number=session_number,
             protocol_path=str(protocol.path), protocol_text=protocol.text, protocol_sha256=protocol.sha256,
             protocol_version=protocol.metadata.version, software_version=__version__,
@@ -170,20 +199,24 @@ def run_session(protocol: Protocol, *, subject: str, store: SessionStore, presen
         engine = Engine(protocol, seed, order)
         store.event("started", {"seed": seed, "block_order": order, "at": utc_now()})
         progress.note(f"session {session_number} of {subject} (seed {seed})")
+    if console is not None and console.enabled:
+        progress.note("console: p pauses (at the next trial), p again resumes, q aborts (answered trials are kept)")
 
     attach = getattr(responder, "attach_log", None)
     if attach is not None:
         attach(store.device_log)
-    runner = _Runner(protocol, engine, store, session_id, presenter, responder, seed, progress)
+    runner = _Runner(protocol, engine, store, target, presenter, responder, seed, progress,
+                     console or Console.disabled(), float(time_scale))
     if row is not None and last is not None:
         runner.task.load_state(last[1].get("task"))
+    total, exact = engine.planned_trials()
+    progress.begin(total, engine.trials_done, exact=exact)
     status = "finished"
     try:
         if engine.trials_done == 0 and protocol.instructions.get("start"):
             runner.prompt("instructions", protocol.instructions["start"])
         runner.run()
-        if protocol.instructions.get("end"):
-            runner.prompt("instructions", protocol.instructions["end"])
+        runner.end_screen(protocol.instructions.get("end") or "")
         runner.committed()
     except Aborted:
         status = "aborted"
@@ -191,33 +224,61 @@ def run_session(protocol: Protocol, *, subject: str, store: SessionStore, presen
     except KeyboardInterrupt:
         runner.committed()
         store.event("interrupted", {})
-        store.set_status(session_id, "aborted")
-        progress.note(f"interrupted; {engine.trials_done} trials saved; --resume continues")
+        kept = store.set_status(target, "aborted")
+        progress.note(f"interrupted; {engine.trials_done} trials saved; --resume continues" if kept
+                      else "interrupted before the first answered trial; no session was kept")
         raise
     estimates = engine.estimates()
     store.event(status, {"trials": engine.trials_done, "estimates": estimates})
-    store.set_status(session_id, status)
+    kept = store.set_status(target, status)
     progress.done()
+    if not kept:
+        progress.note("no trial was answered; no session was kept")
     psychds_dir = None
-    if export:
+    if export and store.sessions():
         psychds_dir = export_psychds(store.data_dir)
+    session_id = target.id if isinstance(target, SessionDraft) else target
     return SessionResult(session_id, session_number, status, engine.trials_done, seed, store.data_dir,
                          psychds_dir, estimates)
+
+
+def next_session_number(store: SessionStore, protocol: Protocol, subject: str) -> int:
+    """The number a new session of ``subject`` in this protocol's study gets (one more than the last)."""
+    return max((s.session_number for s in store.sessions(protocol.metadata.name, subject)), default=0) + 1
+
+
+def session_label(store: SessionStore, protocol: Protocol, subject: str, session: int | None = None,
+                  resume: bool = False) -> str:
+    """``sub-<subject>_ses-<n>``: the name of the session's files beside the database (the frame log).
+
+    The number is the one :func:`run_session` will take with the same
+    arguments (the session resumed, the one asked for, or the next free one).
+    """
+    if resume:
+        rows = [s for s in store.sessions(protocol.metadata.name, subject)
+                if s.status != "finished" and (session is None or s.session_number == session)]
+        number = rows[-1].session_number if rows else (session or 1)
+    else:
+        number = session if session is not None else next_session_number(store, protocol, subject)
+    return f"sub-{subject}_ses-{number}"
 
 
 class _Runner:
     """The trial loop of one session."""
 
-    def __init__(self, protocol: Protocol, engine: Engine, store: SessionStore, session_id: int,
-                 presenter: Presenter, responder: ResponseSource, seed: int, progress: Progress) -> None:
+    def __init__(self, protocol: Protocol, engine: Engine, store: SessionStore, session: int | SessionDraft,
+                 presenter: Presenter, responder: ResponseSource, seed: int, progress: Progress,
+                 console: Console, time_scale: float) -> None:
         self.protocol = protocol
         self.engine = engine
         self.store = store
-        self.session_id = session_id
+        self.session = session
         self.presenter = presenter
         self.responder = responder
         self.seed = seed
         self.progress = progress
+        self.console = console
+        self.time_scale = time_scale
         self.task = protocol.task()
         self.generator = GENERATORS.get(protocol.generator)
         self.base_stimulus = {**protocol.stimulus_parameters,
@@ -227,8 +288,11 @@ class _Runner:
         self.every = protocol.breaks.get("every_trials")
         self._unconfirmed: tuple | None = None
         self.between_blocks = bool(protocol.breaks.get("between_blocks", True))
+        self.blank_s = float(protocol.inter_trial.get("blank_s", 0.0))
+        self.mask = bool(protocol.inter_trial.get("mask", False))
+        self._frames_at_start = presenter.frames()
 
-    # -- prompts -------------------------------------------------------------------
+    # -- screens -------------------------------------------------------------------
     def prompt(self, kind: str, text: str) -> None:
         """Show text and wait for any key (``abort`` aborts)."""
         self.committed()
@@ -237,6 +301,7 @@ class _Runner:
         self.store.event(kind, {"text": text[:200]}, t_ns=swap)
         self.responder.arm(swap, Query(kind))
         while True:
+            self._check_abort(kind)
             response = self.responder.poll(POLL_INTERVAL_S)
             if response is None:
                 if getattr(self.responder, "answers_at_once", False):
@@ -247,9 +312,69 @@ class _Runner:
                 raise Aborted
             return
 
+    def end_screen(self, text: str) -> None:
+        """The end screen: with the protocol's end text, shown until a key; without, shown as the session closes."""
+        if text:
+            self.prompt("end", text)
+            return
+        self.committed()
+        flip = self.presenter.screen(Screen("end"))
+        self.store.event("end", {}, t_ns=flip)
+
+    def wait(self, seconds: float) -> None:
+        """Let ``seconds`` (times the time scale) of display time pass."""
+        scaled = float(seconds) * self.time_scale
+        if scaled > 0:
+            self.presenter.wait(scaled)
+
+    def adapt(self, block: Block, source: str) -> None:
+        """The block's adaptation period: its countdown screen under ``source``, then the wait."""
+        adaptation = block.adaptation
+        if adaptation is None:
+            return
+        self.committed()
+        self.presenter.set_source(source)
+        flip = self.presenter.screen(Screen("adaptation", adaptation.message, adaptation.seconds))
+        self.store.event("adaptation", {"block": block.name, "seconds": adaptation.seconds,
+                                        "time_scale": self.time_scale}, t_ns=flip)
+        self.progress.note(f"adaptation: {adaptation.seconds:g} s under {source}"
+                           + (f" (x{self.time_scale:g}: simulated)" if self.time_scale != 1.0 else ""))
+        self.wait(adaptation.seconds)
+        self._check_abort("adaptation")
+
+    def between_trials(self, planned: PlannedTrial) -> None:
+        """The inter-trial blank or mask (while the trial just answered is committed)."""
+        if self.blank_s <= 0 and not self.mask:
+            return
+        seed = int(np.random.default_rng([self.seed, 5, planned.index]).integers(2**31))
+        self.presenter.screen(Screen("mask" if self.mask else "blank", seed=seed))
+        self.wait(self.blank_s)
+
+    # -- the experimenter's console ------------------------------------------------------
+    def _check_abort(self, during: str) -> None:
+        if self.console.abort_requested:
+            self.store.event("abort", {"during": during, "by": "experimenter"})
+            raise Aborted
+
+    def boundary(self) -> None:
+        """Between trials: honour the console's abort, and its pause (a pause screen until ``p`` again)."""
+        self._check_abort("boundary")
+        if not self.console.pause_requested:
+            return
+        self.committed()
+        flip = self.presenter.screen(Screen("break", PAUSE_TEXT))
+        self.store.event("paused", {"after_trial": self.engine.trials_done - 1}, t_ns=flip)
+        self.progress.note(f"paused after {self.engine.trials_done} trials: p resumes, q aborts")
+        if not self.console.wait_while_paused():
+            self._check_abort("pause")
+        self.store.event("unpaused", {})
+        self.progress.note("resumed")
+
     # -- trials --------------------------------------------------------------------
     def run(self) -> None:
+        first = True
         while (planned := self.engine.next_trial()) is not None:
+            self.boundary()
             block = self.protocol.design.blocks[planned.block_index]
             if planned.block_start:
                 self.store.event("block", {"name": block.name, "position": planned.block_position})
@@ -259,7 +384,11 @@ class _Runner:
                     self.prompt("break", self.protocol.breaks.get("message", ""))
             elif self.every and planned.index > 0 and planned.index % self.every == 0:
                 self.prompt("break", self.protocol.breaks.get("message", ""))
+            if planned.block_start or first:
+                self.adapt(block, planned.booth_source)
+            first = False
             self.trial(planned)
+            self.between_trials(planned)
 
     def _stimulus(self, planned, state_stimulus: dict[str, Any]) -> tuple[dict[str, Any], Any]:
         params = dict(self.base_stimulus)
@@ -272,31 +401,45 @@ class _Runner:
         """Wait until the last submitted trial is durable, then report it saved."""
         self.store.wait_committed()
         if self._unconfirmed is not None:
+            self._report_status()
             self.progress.saved(*self._unconfirmed)
             self._unconfirmed = None
 
+    def _report_status(self) -> None:
+        """The presenter's dropped frames (this run) and stale devices, to the progress line."""
+        frames = self.presenter.frames()
+        status = getattr(self.presenter, "status", None)
+        stale = None
+        if callable(status):
+            stale = [str(name) for name in (status() or {}).get("stale", ())]
+        self.progress.status(frames.dropped - self._frames_at_start.dropped, stale)
+
     def _show(self, stimulus: Any) -> int:
-        """Render, wait until the previous trial is durable, swap."""
+        """Upload, wait until the previous trial is durable, flip; the onset flip's time."""
         self.presenter.prepare(stimulus)
         self.committed()
         return self.presenter.show(stimulus)
 
-    def trial(self, planned) -> None:
+    def trial(self, planned: PlannedTrial) -> None:
         context = TrialContext(planned.index, planned.block, planned.condition, planned.procedure,
                                planned.level, planned.parameter)
         state = self.task.start(context, np.random.default_rng([self.seed, 2, planned.index]))
         params, stimulus = self._stimulus(planned, state.stimulus)
         self.presenter.set_source(planned.booth_source)
+        before: FrameCounts = self.presenter.frames()
         first_swap = swap = self._show(stimulus)
         self.store.event("shown", {"trial": planned.index}, t_ns=swap)
-        self.progress.shown(planned.index, planned.block)
+        self._report_status()
+        self.progress.shown(planned.index, planned.block, planned.condition)
         query = Query("trial", context, state)
         self.responder.arm(swap, query)
         timeout_s = self.protocol.response.timeout_s
         waited_from = time.perf_counter()
         response = None
+        key_events: list[dict[str, Any]] = []
         outcome: tuple[str, Outcome | None] | None = None
         while outcome is None:
+            self._check_abort("trial")
             response = self.responder.poll(POLL_INTERVAL_S)
             if response is None:
                 if timeout_s is not None and time.perf_counter() - waited_from >= timeout_s:
@@ -315,6 +458,7 @@ class _Runner:
                     raise DeviceError("the simulated observer gave no answer and the protocol has no timeout_s")
                 continue
             action = self.keys.get(response.key)
+            key_events.append(_key_event(response, action, first_swap))
             if action is None:
                 self.store.event("unmapped_key", {"trial": planned.index, "key": response.key},
                                  t_ns=response.host_time_ns)
@@ -333,6 +477,7 @@ class _Runner:
                     params, stimulus = self._stimulus(planned, step.stimulus)
                     swap = self._show(stimulus)
                 self.responder.arm(swap, query)
+        after = self.presenter.frames()
         action, result = outcome
         correct = None if result is None else result.correct
         if result is None and self.protocol.uses_procedures:
@@ -353,13 +498,22 @@ class _Runner:
             "response_time_ns": None if response is None or action == "timeout" else response.host_time_ns,
             "device": None if response is None else response.device, "steps": state.steps,
             "extra": {} if result is None else _jsonable(dict(result.fields)), "recorded_at": utc_now(),
+            "key_events": key_events, "frames_dropped": after.dropped - before.dropped,
+            "late_switches": after.late_switches - before.late_switches,
         }
         saved = self.engine.to_dict()
         task_state = self.task.state_dict()
         if task_state is not None:
             saved["task"] = task_state
-        self.store.submit_trial(self.session_id, row, saved)
+        self.store.submit_trial(self.session, row, saved)
         self._unconfirmed = (planned.index, planned.block, action, rt_ms)
+
+
+def _key_event(response: Any, action: str | None, onset_ns: int) -> dict[str, Any]:
+    """One key event of a trial as stored: its key and role, arrival stamp, time from the onset flip."""
+    return {"key": response.key, "action": action, "t_ns": int(response.host_time_ns),
+            "rt_ms": response.rt_ms(onset_ns),
+            "device_rt_ms": None if response.device_time_ns is None else response.device_time_ns / 1e6}
 
 
 def _jsonable(value: Any) -> Any:

@@ -13,9 +13,25 @@ One file, ``DIR/sessions.sqlite``, holds every session of a data folder:
     writer thread so that its fsync overlaps the preparation (and rendering)
     of the next stimulus, and :meth:`SessionStore.wait_committed` blocks
     until it is durable, right before the swap. Each row carries the engine
-    state after the trial, from which ``--resume`` continues.
+    state after the trial, from which ``--resume`` continues, and its timing
+    (one clock, ``time.perf_counter_ns``): the onset flip (``swap_time_ns``),
+    every key event of the trial with its arrival stamp from the device's
+    reader thread (``key_events``, JSON), the response time from onset
+    (``rt_ms``) and the frames dropped and switches that missed their flip
+    during the trial (``frames_dropped``, ``late_switches``).
 ``events`` and ``device_log``
-    What happened (shown, break, unmapped key, abort) and what devices said.
+    What happened (shown, screens, break, unmapped key, abort, ``stored``:
+    the moment each trial's commit returned) and what devices said.
+
+A session can be *drafted* (:meth:`SessionStore.draft_session`): its row is
+then written in the same transaction as its first answered trial, so a run
+that fails, is aborted or is killed before any trial was answered leaves no
+session behind.
+
+Schema versions: 1 had no timing columns beyond ``swap_time_ns`` and
+``response_time_ns``; opening a version-1 database adds ``key_events``
+(``[]`` for the old rows), ``frames_dropped`` and ``late_switches`` (NULL:
+not measured) and marks it version 2 (:data:`MIGRATIONS`).
 """
 
 from __future__ import annotations
@@ -25,13 +41,13 @@ import sqlite3
 import time
 from collections.abc import Iterator, Mapping
 from concurrent.futures import Future, ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from surfacedisplay.errors import InputError, SurfaceDisplayError
 
-SCHEMA_VERSION = "1"
+SCHEMA_VERSION = "2"
 DB_NAME = "sessions.sqlite"
 
 _SCHEMA = """
@@ -80,6 +96,9 @@ CREATE TABLE IF NOT EXISTS trials (
     extra TEXT NOT NULL,
     recorded_at TEXT NOT NULL,
     engine_state TEXT NOT NULL,
+    key_events TEXT NOT NULL DEFAULT '[]',
+    frames_dropped INTEGER,
+    late_switches INTEGER,
     PRIMARY KEY (session_id, trial_index)
 );
 CREATE TABLE IF NOT EXISTS events (
@@ -101,8 +120,17 @@ CREATE TABLE IF NOT EXISTS device_log (
 TRIAL_COLUMNS = (
     "trial_index", "block_index", "block", "booth_source", "condition", "procedure", "parameter", "level",
     "stimulus", "response_key", "action", "correct", "value", "rt_ms", "device_rt_ms", "swap_time_ns",
-    "response_time_ns", "device", "steps", "extra", "recorded_at",
+    "response_time_ns", "device", "steps", "extra", "recorded_at", "key_events", "frames_dropped", "late_switches",
 )
+#: The trial columns stored as JSON text.
+JSON_COLUMNS = ("condition", "stimulus", "value", "extra", "key_events")
+
+#: ``{from version: statements}`` that bring a database to the next schema version.
+MIGRATIONS = {
+    "1": ("ALTER TABLE trials ADD COLUMN key_events TEXT NOT NULL DEFAULT '[]'",
+          "ALTER TABLE trials ADD COLUMN frames_dropped INTEGER",
+          "ALTER TABLE trials ADD COLUMN late_switches INTEGER"),
+}
 
 
 def utc_now() -> str:
@@ -139,6 +167,22 @@ class SessionRow:
     finished_at: str | None
 
 
+@dataclass
+class SessionDraft:
+    """A session whose row is written with its first answered trial (:meth:`SessionStore.draft_session`).
+
+    Attributes
+    ----------
+    values
+        The ``sessions`` columns to insert (status ``running``).
+    id
+        The row's id once written; None before.
+    """
+
+    values: dict[str, Any] = field(default_factory=dict)
+    id: int | None = None
+
+
 class SessionStore:
     """The SQLite store of one data folder.
 
@@ -170,13 +214,30 @@ class SessionStore:
             if version is None:
                 self._db.execute("INSERT INTO meta VALUES ('schema_version', ?)", (SCHEMA_VERSION,))
             elif version[0] != SCHEMA_VERSION:
-                raise SurfaceDisplayError(f"{self.path}: database schema {version[0]} is not {SCHEMA_VERSION}")
+                self._migrate(str(version[0]))
         except sqlite3.DatabaseError as error:
             raise SurfaceDisplayError(f"{self.path}: not a session database ({error})") from None
         self._pending_events: list[tuple[int, str, str]] = []
         self._pending_logs: list[tuple[int, str, str]] = []
         self._writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sessions-writer")
         self._in_flight: Future | None = None
+
+    def _migrate(self, version: str) -> None:
+        """Bring an older database to :data:`SCHEMA_VERSION`, one version a transaction."""
+        while version != SCHEMA_VERSION:
+            if version not in MIGRATIONS:
+                raise SurfaceDisplayError(f"{self.path}: database schema {version} is not {SCHEMA_VERSION} "
+                                          "(written by a newer version of surfacedisplay?)")
+            self._db.execute("BEGIN IMMEDIATE")
+            try:
+                for statement in MIGRATIONS[version]:
+                    self._db.execute(statement)
+                version = str(int(version) + 1)
+                self._db.execute("UPDATE meta SET value = ? WHERE key = 'schema_version'", (version,))
+                self._db.execute("COMMIT")
+            except BaseException:
+                self._db.execute("ROLLBACK")
+                raise
 
     # -- sessions ----------------------------------------------------------------
     def _row(self, row: tuple) -> SessionRow:
@@ -212,38 +273,69 @@ class SessionStore:
             raise InputError(f"{self.path}: no session {session_id}")
         return self._row(row)
 
-    def create_session(self, *, study: str, subject: str, session_number: int, protocol_path: str,
-                       protocol_text: str, protocol_sha256: str, protocol_version: str, software_version: str,
-                       calibration_id: str | None, seed: int, devices: Mapping[str, Any], block_order: list[int],
-                       factors: list[str]) -> int:
+    def draft_session(self, *, study: str, subject: str, session_number: int, protocol_path: str,
+                      protocol_text: str, protocol_sha256: str, protocol_version: str, software_version: str,
+                      calibration_id: str | None, seed: int, devices: Mapping[str, Any], block_order: list[int],
+                      factors: list[str]) -> SessionDraft:
+        """A running session whose row is written in the transaction of its first trial.
+
+        Pass the draft wherever a session id goes (:meth:`submit_trial`,
+        :meth:`set_status`, :meth:`event` is session-free); until a trial is
+        committed nothing of the session is in the database, and
+        :meth:`set_status` on it only drops the queued events.
+        """
+        return SessionDraft({
+            "study": study, "subject": subject, "session_number": int(session_number), "protocol_path": protocol_path,
+            "protocol_text": protocol_text, "protocol_sha256": protocol_sha256, "protocol_version": protocol_version,
+            "software_version": software_version, "calibration_id": calibration_id, "seed": int(seed),
+            "devices": dumps(dict(devices)), "block_order": dumps(block_order), "factors": dumps(factors),
+            "status": "running", "started_at": utc_now(),
+        })
+
+    def create_session(self, **fields: Any) -> int:
         """Insert a running session (committed at once); returns its id.
+
+        Takes the keyword arguments of :meth:`draft_session`.
 
         Raises
         ------
         InputError
             When that session number of the subject exists already.
         """
+        draft = self.draft_session(**fields)
         self.wait_committed()
+        self._insert_session(draft)
+        assert draft.id is not None  # _insert_session set it or raised
+        return draft.id
+
+    def _insert_session(self, draft: SessionDraft) -> None:
+        """Write a draft's row (in the caller's transaction, if any) and give the draft its id."""
+        values = draft.values
         try:
             cursor = self._db.execute(
-                "INSERT INTO sessions (study, subject, session_number, protocol_path, protocol_text, "
-                "protocol_sha256, protocol_version, software_version, calibration_id, seed, devices, block_order, "
-                "factors, status, started_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 'running', ?)",
-                (study, subject, session_number, protocol_path, protocol_text, protocol_sha256, protocol_version,
-                 software_version, calibration_id, int(seed), dumps(dict(devices)), dumps(block_order),
-                 dumps(factors), utc_now()),
-            )
+                f"INSERT INTO sessions ({', '.join(values)}) VALUES ({', '.join('?' * len(values))})",
+                tuple(values.values()))
         except sqlite3.IntegrityError:
-            raise InputError(f"{self.path}: session {session_number} of subject {subject!r} in study {study!r} "
-                             "exists already; it is never overwritten") from None
+            raise InputError(f"{self.path}: session {values['session_number']} of subject {values['subject']!r} in "
+                             f"study {values['study']!r} exists already; it is never overwritten") from None
         if cursor.lastrowid is None:
             raise SurfaceDisplayError(f"{self.path}: the database gave the new session no id")
-        return cursor.lastrowid
+        draft.id = cursor.lastrowid
 
-    def set_status(self, session_id: int, status: str, devices: Mapping[str, Any] | None = None) -> None:
-        """Mark a session running, aborted or finished (flushing pending events)."""
+    def set_status(self, session_id: int | SessionDraft, status: str,
+                   devices: Mapping[str, Any] | None = None) -> bool:
+        """Mark a session running, aborted or finished (flushing pending events).
+
+        Returns False, dropping the queued events, for a draft no trial was
+        committed to (nothing of it is stored); True otherwise.
+        """
         finished = utc_now() if status == "finished" else None
         self.wait_committed()
+        if isinstance(session_id, SessionDraft):
+            if session_id.id is None:
+                self._take_pending()
+                return False
+            session_id = session_id.id
         self._db.execute("BEGIN IMMEDIATE")
         try:
             self._insert_pending(session_id, *self._take_pending())
@@ -255,6 +347,7 @@ class SessionStore:
         except BaseException:
             self._db.execute("ROLLBACK")
             raise
+        return True
 
     # -- trials --------------------------------------------------------------------
     def event(self, kind: str, detail: Mapping[str, Any] | None = None, t_ns: int | None = None) -> None:
@@ -274,51 +367,74 @@ class SessionStore:
             self._db.executemany("INSERT INTO device_log (session_id, t_ns, device, message) VALUES (?, ?, ?, ?)",
                                  [(session_id, *e) for e in logs])
 
-    def submit_trial(self, session_id: int, row: Mapping[str, Any], engine_state: Mapping[str, Any]) -> None:
+    def submit_trial(self, session_id: int | SessionDraft, row: Mapping[str, Any],
+                     engine_state: Mapping[str, Any]) -> None:
         """Start writing one answered trial (and the events so far) in the background.
 
         The transaction commits (fsync included) on the writer thread while the
         caller prepares the next stimulus; :meth:`wait_committed` blocks until it
-        is durable and must be called before the next stimulus is shown.
+        is durable and must be called before the next stimulus is shown. A
+        :class:`SessionDraft` not yet written is inserted in the same
+        transaction (and gets its id).
         """
         self.wait_committed()
         values = [row.get(c) for c in TRIAL_COLUMNS]
-        for name in ("condition", "stimulus", "value", "extra"):
+        if values[TRIAL_COLUMNS.index("key_events")] is None:
+            values[TRIAL_COLUMNS.index("key_events")] = []
+        for name in JSON_COLUMNS:
             index = TRIAL_COLUMNS.index(name)
             values[index] = dumps(values[index])
-        record = [session_id, *values, dumps(dict(engine_state))]
         events, logs = self._take_pending()
-        self._in_flight = self._writer.submit(self._write_trial, session_id, record, events, logs)
+        self._in_flight = self._writer.submit(self._write_trial, session_id, values, dumps(dict(engine_state)),
+                                              events, logs)
 
-    def commit_trial(self, session_id: int, row: Mapping[str, Any], engine_state: Mapping[str, Any]) -> None:
+    def commit_trial(self, session_id: int | SessionDraft, row: Mapping[str, Any],
+                     engine_state: Mapping[str, Any]) -> None:
         """Write one answered trial and the engine state after it, durably, in one transaction."""
         self.submit_trial(session_id, row, engine_state)
         self.wait_committed()
 
     def wait_committed(self) -> None:
-        """Block until the trial being written is durable (re-raising its error, if any)."""
+        """Block until the trial being written is durable (re-raising its error, if any).
+
+        Queues a ``stored`` event (``{"trial": index}``) stamped when the
+        commit returned on the writer thread (``perf_counter_ns``).
+        """
         future, self._in_flight = self._in_flight, None
         if future is not None:
-            future.result()
+            trial_index, stored_ns = future.result()
+            self.event("stored", {"trial": trial_index}, t_ns=stored_ns)
 
     def _take_pending(self) -> tuple[list, list]:
         events, logs = self._pending_events, self._pending_logs
         self._pending_events, self._pending_logs = [], []
         return events, logs
 
-    def _write_trial(self, session_id: int, record: list[Any], events: list, logs: list) -> None:
+    def _write_trial(self, session: int | SessionDraft, values: list[Any], engine_state: str, events: list,
+                     logs: list) -> tuple[int, int]:
+        """The trial's transaction (on the writer thread): ``(trial index, perf_counter_ns when it was durable)``."""
+        drafted = isinstance(session, SessionDraft) and session.id is None
         self._db.execute("BEGIN IMMEDIATE")
         try:
+            if isinstance(session, SessionDraft):
+                if session.id is None:
+                    self._insert_session(session)
+                session_id = session.id
+            else:
+                session_id = session
             self._db.execute(
                 f"INSERT INTO trials (session_id, {', '.join(TRIAL_COLUMNS)}, engine_state) "
                 f"VALUES (?, {', '.join('?' * len(TRIAL_COLUMNS))}, ?)",
-                record,
+                [session_id, *values, engine_state],
             )
             self._insert_pending(session_id, events, logs)
             self._db.execute("COMMIT")
         except BaseException:
             self._db.execute("ROLLBACK")
+            if drafted and isinstance(session, SessionDraft):
+                session.id = None  # its row went with the rollback
             raise
+        return int(values[0]), time.perf_counter_ns()
 
     def trial_count(self, session_id: int) -> int:
         """Answered trials of a session."""
@@ -341,7 +457,7 @@ class SessionStore:
             f"SELECT {', '.join(TRIAL_COLUMNS)} FROM trials WHERE session_id = ? ORDER BY trial_index", (session_id,))
         for values in cursor:
             row = dict(zip(TRIAL_COLUMNS, values))
-            for name in ("condition", "stimulus", "value", "extra"):
+            for name in JSON_COLUMNS:
                 row[name] = json.loads(row[name]) if row[name] is not None else None
             yield row
 

@@ -6,7 +6,8 @@ Layout under ``DIR/psychds/``::
     data/study-<study>_subject-<id>_session-<n>_data.csv
 
 ``dataset_description.json`` is a schema.org ``Dataset`` whose
-``variableMeasured`` lists every column of every CSV. Keyword values in file
+``variableMeasured`` lists every column of every CSV, the timing columns
+with their unit (``unitText``: ``ms``, ``ns``, ``frames``; :data:`UNITS`). Keyword values in file
 names keep only letters and digits (Psych-DS reserves ``-`` and ``_``); the
 full study and subject names are columns of the data. The factor levels of
 each trial are columns of their own (``factor_<name>`` is avoided: the
@@ -38,18 +39,36 @@ FIXED_COLUMNS = {
     "parameter": "stimulus parameter the level set",
     "level": "stimulus level chosen by the procedure",
     "response_key": "device key pressed",
-    "action": "what the key meant (protocol key map)",
+    "action": "what the key meant (its role in the protocol's key map)",
     "correct": "1 correct, 0 incorrect, empty when the task scores none",
     "value": "recorded answer (choice, rating or adjusted setting; JSON for several)",
-    "rt_ms": "response time from the stimulus swap, host clock, milliseconds",
-    "device_rt_ms": "response time on the device's own clock from the last swap of the trial, milliseconds",
-    "swap_time_ns": "host time of the swap that showed the stimulus, nanoseconds (perf_counter)",
-    "response_time_ns": "host arrival time of the response, nanoseconds (perf_counter)",
+    "rt_ms": "response time: arrival of the answering key (stamped in the device's reader thread) less the "
+             "stimulus-onset flip, host clock",
+    "device_rt_ms": "response time on the device's own clock from the last swap of the trial",
+    "swap_time_ns": "host time of the stimulus-onset flip (the first flip showing the trial's stimulus), "
+                    "time.perf_counter_ns clock",
+    "response_time_ns": "host arrival time of the answering key, stamped in the device's reader thread, "
+                        "time.perf_counter_ns clock",
+    "frames_dropped": "refreshes that showed no new frame from the onset flip to the answer (empty: not measured)",
+    "late_switches": "stimulus switches of the trial that missed the flip they were asked for (empty: not measured)",
+    "key_events": "every key press of the trial, JSON list of {key, action, t_ns (arrival, perf_counter_ns), "
+                  "rt_ms (from the onset flip), device_rt_ms}",
     "device": "response device",
     "steps": "key presses taken in the trial",
     "stimulus": "stimulus generator parameters of the trial (JSON)",
     "extra": "task-specific fields (JSON)",
     "recorded_at": "UTC time the trial was committed",
+}
+
+#: Units of the timing columns (schema.org ``unitText`` in ``variableMeasured``).
+UNITS = {
+    "rt_ms": "ms",
+    "device_rt_ms": "ms",
+    "swap_time_ns": "ns",
+    "response_time_ns": "ns",
+    "frames_dropped": "frames",
+    "late_switches": "switches",
+    "key_events": "t_ns: ns; rt_ms, device_rt_ms: ms",
 }
 
 
@@ -132,11 +151,18 @@ def export(data_dir: str | Path) -> Path:
         "description": "Trial-by-trial data of SurfaceDisplay experiment sessions, one CSV per session.",
         "schemaVersion": "Psych-DS 0.1.0",
         "author": sorted(authors),
-        "variableMeasured": [{"@type": "PropertyValue", "name": n, "description": d}
-                             for n, d in columns_seen.items()],
+        "variableMeasured": [_variable(n, d) for n, d in columns_seen.items()],
     }
     (out / "dataset_description.json").write_text(json.dumps(description, indent=2) + "\n", encoding="utf-8")
     return out
+
+
+def _variable(name: str, description: str) -> dict[str, str]:
+    """A schema.org ``PropertyValue`` of one column, with its unit where it has one."""
+    variable = {"@type": "PropertyValue", "name": name, "description": description}
+    if name in UNITS:
+        variable["unitText"] = UNITS[name]
+    return variable
 
 
 def _authors(protocol_text: str) -> list[str]:

@@ -67,7 +67,9 @@ def test_adaptive_session_records_procedures_sources_and_breaks(project, tmp_pat
     assert set(presenter.sources) == {"tungsten", "daylight"}
     kinds = Counter(kind for _, kind, _ in events)
     assert kinds["shown"] == len(rows)
-    assert kinds["break"] >= 1 and kinds["instructions"] >= 3  # start, block b2, end
+    assert kinds["break"] >= 1 and kinds["instructions"] >= 2 and kinds["end"] == 1  # start, block b2; the end
+    assert kinds["stored"] == len(rows)  # every trial's commit, stamped
+    assert [s.kind for s in presenter.screens][-1] == "end"
     assert all(r["rt_ms"] == pytest.approx(500.0) for r in rows)
     assert set(result.estimates) == {"b1", "b2"}
     assert all(r["stimulus"]["target"] in (0, 1) for r in rows)
