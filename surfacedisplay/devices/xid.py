@@ -15,13 +15,14 @@ Key packets
     bits 5-7 key number 0-7), and the milliseconds since the last ``e5`` as
     a 32-bit little-endian integer.
 
-:class:`XidPad` opens ``port.path`` with pyserial, checks the handshake,
-parses packets (re-synchronising on the ``k`` byte after garbage), stamps
-each with ``time.perf_counter_ns`` on arrival and keeps the pad's own time
-(:attr:`~surfacedisplay.devices.key_event.KeyEvent.device_time_ns`). When the
-cable is pulled it reports ``connected = False`` and reopens the same path on
-later polls. :class:`SimulatedXidPad` answers the same bytes on the master
-side of a :class:`~surfacedisplay.devices.pty.PtyPort`.
+:class:`XidPad` opens ``port.path`` with pyserial and checks the handshake;
+then a reader thread of its own reads the port, stamps every chunk with
+``time.perf_counter_ns`` as it arrives (however late the session polls),
+parses packets (re-synchronising on the ``k`` byte after garbage) and keeps
+the pad's own time (:attr:`~surfacedisplay.devices.key_event.KeyEvent.device_time_ns`).
+When the cable is pulled it reports ``connected = False`` and the thread
+reopens the same path every :data:`REOPEN_INTERVAL_S`. :class:`SimulatedXidPad`
+answers the same bytes on the master side of a :class:`~surfacedisplay.devices.pty.PtyPort`.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from __future__ import annotations
 import struct
 import threading
 import time
+from collections import deque
 from typing import Any
 
 import serial
@@ -41,6 +43,8 @@ from surfacedisplay.errors import DeviceError
 BAUD_RATE = 115200
 PACKET_LENGTH = 6
 REOPEN_INTERVAL_S = 0.25
+#: Longest blocking read of the reader thread, s (it wakes at the first byte).
+READ_TIMEOUT_S = 0.02
 
 
 def key_packet(key: int, pressed: bool, rt_ms: int, port: int = 0) -> bytes:
@@ -82,6 +86,11 @@ class XidPad:
         Device name used in events and logs.
     timeout_s
         How long the handshake waits for each answer.
+
+    Raises
+    ------
+    DeviceError
+        When the port cannot be opened or does not answer as an XID pad.
     """
 
     def __init__(self, path: str, name: str = "xid", timeout_s: float = 1.0) -> None:
@@ -90,21 +99,23 @@ class XidPad:
         self.timeout_s = timeout_s
         self._serial: serial.Serial | None = None
         self._buffer = bytearray()
+        self._pending: deque[KeyEvent] = deque()
+        self._ready = threading.Condition()
         self.garbage_bytes = 0
         self.product_id = ""
         self.model_id = ""
         self.connected = False
         self.reconnects = 0
         self._next_reopen = 0.0
-        self._arrival_ns = 0
         self._open()
+        self._reader = StoppableThread(self._read_loop, f"{name}-reader")
+        self._reader.start()
 
     def _open(self) -> None:
         try:
             port = serial.Serial(self.path, BAUD_RATE, timeout=0, write_timeout=self.timeout_s)
         except (serial.SerialException, OSError) as error:
             raise DeviceError(f"cannot open XID pad at {self.path}: {error}") from None
-        self._serial = port
         self._buffer.clear()
         try:
             reply = self._query(port, b"_c1", 5)
@@ -112,9 +123,11 @@ class XidPad:
                 raise DeviceError(f"{self.path} is not an XID pad in XID mode (answered {reply!r} to _c1)")
             self.product_id = self._query(port, b"_d2", 1).decode("ascii", "replace")
             self.model_id = self._query(port, b"_d3", 1).decode("ascii", "replace")
+            port.timeout = READ_TIMEOUT_S
         except DeviceError:
-            self._close_port()
+            close_quietly(port)
             raise
+        self._serial = port
         self.connected = True
 
     def _query(self, port: serial.Serial, command: bytes, length: int) -> bytes:
@@ -136,9 +149,9 @@ class XidPad:
         return bytes(answer)
 
     def _close_port(self) -> None:
-        if self._serial is not None:
-            close_quietly(self._serial)
-        self._serial = None
+        port, self._serial = self._serial, None
+        if port is not None:
+            close_quietly(port)
         self.connected = False
 
     def _lost(self) -> None:
@@ -156,44 +169,56 @@ class XidPad:
         self.reconnects += 1
         return True
 
+    def _read_loop(self) -> None:
+        """The reader thread: read, stamp on arrival, parse; reopen a pulled cable."""
+        stopping = self._reader.stopping
+        while not stopping.is_set():
+            port = self._serial
+            if port is None:
+                if not self._try_reopen():
+                    stopping.wait(0.01)
+                continue
+            try:
+                chunk = port.read(max(1, port.in_waiting))  # returns at the first byte, or after READ_TIMEOUT_S
+            except (serial.SerialException, OSError, TypeError, AttributeError):
+                if self._serial is port:
+                    self._lost()
+                continue
+            if not chunk:
+                continue
+            arrival_ns = time.perf_counter_ns()
+            with self._ready:
+                self._buffer += chunk
+                while (event := self._from_buffer(arrival_ns)) is not None:
+                    self._pending.append(event)
+                self._ready.notify_all()
+
     def reset_timer(self) -> None:
         """Reset the pad's reaction-time timer (``e5``): device times count from now."""
-        if not self.connected or self._serial is None:
+        port = self._serial
+        if not self.connected or port is None:
             return
         try:
-            self._serial.write(b"e5")
+            port.write(b"e5")
         except (serial.SerialException, OSError):
-            self._lost()
+            pass  # unplugged: the reader thread notices and reopens
 
     def poll(self, timeout_s: float = 0.0) -> KeyEvent | None:
-        """The next key event, waiting at most ``timeout_s`` (None on timeout or while unplugged)."""
-        deadline = time.perf_counter() + max(0.0, timeout_s)
-        while True:
-            event = self._from_buffer()
-            if event is not None:
-                return event
-            if not self.connected and not self._try_reopen():
-                if time.perf_counter() >= deadline:
-                    return None
-                time.sleep(min(0.01, max(0.0, deadline - time.perf_counter())))
-                continue
-            port = self._serial
-            assert port is not None  # connected, or just reopened: the port is open
-            try:
-                waiting = port.in_waiting
-                chunk = port.read(max(1, waiting))
-            except (serial.SerialException, OSError, TypeError):
-                self._lost()
-                continue
-            if chunk:
-                self._arrival_ns = time.perf_counter_ns()
-                self._buffer += chunk
-                continue
-            if time.perf_counter() >= deadline:
-                return None
-            time.sleep(0.0005)
+        """The next key event, waiting at most ``timeout_s`` (None on timeout or while unplugged).
 
-    def _from_buffer(self) -> KeyEvent | None:
+        Events are stamped by the reader thread when their bytes arrived, so
+        they keep their true host times however late they are polled.
+        """
+        deadline = time.perf_counter() + max(0.0, timeout_s)
+        with self._ready:
+            while not self._pending:
+                remaining = deadline - time.perf_counter()
+                if remaining <= 0:
+                    return None
+                self._ready.wait(remaining)
+            return self._pending.popleft()
+
+    def _from_buffer(self, arrival_ns: int) -> KeyEvent | None:
         start = self._buffer.find(b"k")
         if start < 0:
             self.garbage_bytes += len(self._buffer)
@@ -207,7 +232,7 @@ class XidPad:
         packet = bytes(self._buffer[:PACKET_LENGTH])
         del self._buffer[:PACKET_LENGTH]
         key, pressed, rt_ms, port = parse_key_packet(packet)
-        return KeyEvent(str(key), pressed, self._arrival_ns, rt_ms * 1_000_000, self.name)
+        return KeyEvent(str(key), pressed, arrival_ns, rt_ms * 1_000_000, self.name)
 
     def describe(self) -> dict[str, Any]:
         """What the session records about the device."""
@@ -215,7 +240,8 @@ class XidPad:
                 "product_id": self.product_id, "model_id": self.model_id}
 
     def close(self) -> None:
-        """Close the serial port."""
+        """Stop the reader thread and close the serial port."""
+        self._reader.stop(timeout_s=1.0)
         self._close_port()
 
 

@@ -90,3 +90,13 @@ def test_survives_unplug_and_replug(twin):
 def test_not_an_xid_device_is_a_device_error(tmp_path):
     with pytest.raises(DeviceError):
         XidPad(str(tmp_path / "missing"), timeout_s=0.1)
+
+
+def test_reader_thread_stamps_on_arrival_not_on_poll(twin):
+    driver = XidPad(twin.path)
+    pressed_at = time.perf_counter_ns()
+    twin.press(4, rt_ms=10, release_after_ms=None)
+    time.sleep(0.3)  # the session polls late: the stamp is still the arrival's
+    event = wait_event(driver)
+    driver.close()
+    assert event.key == "4" and 0 <= event.host_time_ns - pressed_at < 100_000_000
