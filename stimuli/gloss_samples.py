@@ -115,7 +115,8 @@ def gloss_samples(params: Mapping[str, Any]):
     -------
     stimuli.maps.StimulusMaps
         Rendered under the booth's own source; ``description.samples`` lists
-        each sample's gloss units and Ward–Dür parameters.
+        each sample's gloss units and Ward–Dür parameters, and ``palette``:
+        its entry of the diffuse spectral map, whose weights mark its texels.
     """
     p = Params("gloss_samples", params)
     values, test_side = _gloss_list(p)
@@ -146,7 +147,8 @@ def gloss_samples(params: Mapping[str, Any]):
     alpha = np.array([1.0] + [s["alpha"] for s in samples])[index]
     basis = ChannelBasis.default(p.integer("channels", DEFAULT_CHANNELS, minimum=1))
     maps = MaterialMaps.from_spectra(size_m, SpectralMap.from_index(palette, index), basis, rho_s=rho_s, alpha=alpha)
-    description: dict[str, Any] = {"kind": "gloss_samples", "samples": samples, "solve_for": solve_for,
+    described = [{**sample, "palette": k + 1} for k, sample in enumerate(samples)]  # its texels' spectral entry
+    description: dict[str, Any] = {"kind": "gloss_samples", "samples": described, "solve_for": solve_for,
                                    "glossmeter": "ASTM D523 60 degrees (virtual)"}
     if test_side is not None:
         description["test_side"] = test_side

@@ -31,7 +31,8 @@ Cursor
     around that patch, so the patch's own colour is untouched.
 
 The returned maps' ``description`` lists every patch (position, lattice
-index and offset, requested u′v′, and the u′v′ the channel pipeline renders),
+index and offset, requested u′v′, the u′v′ the channel pipeline renders, and
+``palette``: its entry of the diffuse spectral map, whose weights mark its texels),
 the cursor, the background's u′v′ and the illuminant.
 """
 
@@ -250,7 +251,8 @@ def patch_array(params: Mapping[str, Any]):
     patches = []
     for k, (row, col) in enumerate(positions):
         entry: dict[str, Any] = {"position": k, "cell": [row, col], "uv": [float(uv[k, 0]), float(uv[k, 1])],
-                                 "rendered_uv": [float(rendered_uv[k, 0]), float(rendered_uv[k, 1])]}
+                                 "rendered_uv": [float(rendered_uv[k, 0]), float(rendered_uv[k, 1])],
+                                 "palette": 2 + k}
         if order is not None:
             entry["lattice"] = int(order[k])
             entry["offset"] = [float(offsets[k, 0]), float(offsets[k, 1])]

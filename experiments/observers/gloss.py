@@ -13,6 +13,24 @@ Each presentation adds independent Gaussian noise of standard deviation
 ``sd`` to every sample's ψ (Thurstone's case V: equal variances, no
 correlation), and the observer calls the sample with the larger noisy ψ the
 glossier. The noise-free ψ is the truth a gloss scale is scored against.
+
+Looking at the display
+----------------------
+On a presenter that renders (the surface display), the observer judges the
+samples as they were shown: the cue of each sample is its *highlight
+contrast* ``c = (Y_hi − Y_body) / (Y_hi + Y_body)``, with ``Y_hi`` the 99th
+percentile and ``Y_body`` the median of the luminance its texels sent to the
+eye (:mod:`experiments.observers.seen`) -- the contrast between the specular
+highlight and the body colour that Hunter's contrast gloss and Pellacini,
+Ferwerda & Greenberg (2000, "Toward a psychophysically-based light
+reflection model for image synthesis", SIGGRAPH) make the main dimension of
+apparent gloss. ``c`` (0 for a sample without a visible highlight, towards 1
+for a mirror-like one) stands in for G / 100 in the same law and noise
+(:meth:`GlossObserver.perceived_seen`): an assumption of this model, not a
+fitted relation. A highlight the display clips, a head that has moved off the
+mirror direction of the booth's lights, lower the cue as they would for a
+person; two samples that look the same get the same ψ, so a matching
+staircase still converges on equal appearance.
 """
 
 from __future__ import annotations
@@ -90,6 +108,36 @@ class GlossObserver:
 
     def first_is_glossier(self, first_gu: float, second_gu: float, rng: np.random.Generator) -> bool:
         """One noisy comparison: is the first sample seen as the glossier?"""
-        psi = self.perceived(np.array([first_gu, second_gu], dtype=float))
+        return self._compare(self.perceived(np.array([first_gu, second_gu], dtype=float)), rng)
+
+    def perceived_seen(self, contrast: np.ndarray | float) -> np.ndarray:
+        """Noise-free ψ of samples by their highlight contrast as seen (module docstring): ψ of 100 c gloss units."""
+        c = np.asarray(contrast, dtype=float)
+        if np.any(~np.isfinite(c)) or np.any(c < 0) or np.any(c > 1):
+            raise InputError("perceived gloss: a highlight contrast must be in [0, 1]")
+        return self.perceived(100.0 * c)
+
+    def first_looks_glossier(self, first_contrast: float, second_contrast: float, rng: np.random.Generator) -> bool:
+        """One noisy comparison of two samples as seen, by their highlight contrasts."""
+        return self._compare(self.perceived_seen(np.array([first_contrast, second_contrast], dtype=float)), rng)
+
+    def _compare(self, psi: np.ndarray, rng: np.random.Generator) -> bool:
         psi = psi + self.sd * rng.standard_normal(2)
         return bool(psi[0] > psi[1])
+
+
+def highlight_contrast(luminance_cd_m2: np.ndarray) -> float:
+    """``(Y_hi − Y_body) / (Y_hi + Y_body)`` of a sample's texels: 99th percentile against the median (docstring).
+
+    Raises
+    ------
+    InputError
+        For a sample with no texels or no light.
+    """
+    y = np.asarray(luminance_cd_m2, dtype=float).reshape(-1)
+    if y.size == 0:
+        raise InputError("gloss observer: a sample without texels")
+    high, body = float(np.percentile(y, 99.0)), float(np.median(y))
+    if not high + body > 0:
+        raise InputError("gloss observer: a sample that sends no light")
+    return max(0.0, (high - body) / (high + body))

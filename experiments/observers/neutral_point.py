@@ -39,6 +39,17 @@ the uniform space of the CIE's current appearance model), which u′v′'s are
 not. Decision noise: Gaussian, ``choice_sd_ucs`` in a′ and b′ of every
 patch, drawn afresh every trial.
 
+Looking at the display
+----------------------
+On a presenter that renders (the surface display), the observer judges the
+frame that was actually shown (:meth:`NeutralPointObserver.choose_seen`): each
+patch's XYZ is the mean over its texels of what the eye received
+(:mod:`experiments.observers.seen`), and the white it is relative to has the
+luminance at which the patches have the array's luminance factor (the median
+patch's Y over ``luminance_factor``) -- so renderer, final pass, flare, gamut
+clipping, head and tilt all stand between the requested chromaticities and
+the choice. The same CAM16-UCS chroma rule then picks the patch.
+
 Navigation
 ----------
 The cursor moves one cell per key (``up``/``down``/``left``/``right``) on the
@@ -177,9 +188,15 @@ class NeutralPointObserver:
     def ucs_chroma(self, patch_uv: np.ndarray, luminance_factor: float, white_uv: np.ndarray,
                    rng: np.random.Generator | None = None) -> np.ndarray:
         """√(a′² + b′²) in CAM16-UCS of each patch for an observer adapted to ``white_uv`` (N,)."""
+        xyz = 100.0 * uv_to_xyz(np.asarray(patch_uv, dtype=float), luminance_factor)
+        return self.ucs_chroma_xyz(xyz, white_uv, rng)
+
+    def ucs_chroma_xyz(self, xyz_relative: np.ndarray, white_uv: np.ndarray,
+                       rng: np.random.Generator | None = None) -> np.ndarray:
+        """√(a′² + b′²) in CAM16-UCS of patches given as XYZ relative to a white of Y = 100 (N, 3) -> (N,)."""
         import colour  # noqa: PLC0415 - heavy dependency (colour), loaded on first use
 
-        xyz = 100.0 * uv_to_xyz(np.asarray(patch_uv, dtype=float), luminance_factor)
+        xyz = np.asarray(xyz_relative, dtype=float)
         white = 100.0 * uv_to_xyz(np.asarray(white_uv, dtype=float), 1.0)
         spec = colour.XYZ_to_CAM16(xyz, white, self.adapting_luminance_cd_m2, self.background_y,
                                    colour.VIEWING_CONDITIONS_CAM16["Average"], discount_illuminant=True)
@@ -189,13 +206,42 @@ class NeutralPointObserver:
             ab = ab + self.choice_sd_ucs * rng.standard_normal(ab.shape)
         return np.hypot(ab[..., 0], ab[..., 1])
 
-    def choose(self, patch_uv: np.ndarray, luminance_factor: float, condition: Mapping[str, Any],
-               rng: np.random.Generator) -> int:
-        """Index of the patch this observer judges most neutral on this trial."""
+    def _trial_white(self, condition: Mapping[str, Any], rng: np.random.Generator) -> np.ndarray:
         white = self.adapted_white(condition)
         if self.white_sd_uv > 0:
             white = white + self.white_sd_uv * rng.standard_normal(2)
+        return white
+
+    def choose(self, patch_uv: np.ndarray, luminance_factor: float, condition: Mapping[str, Any],
+               rng: np.random.Generator) -> int:
+        """Index of the patch this observer judges most neutral on this trial."""
+        white = self._trial_white(condition, rng)
         return int(np.argmin(self.ucs_chroma(patch_uv, luminance_factor, white, rng)))
+
+    def choose_seen(self, patch_xyz_cd_m2: np.ndarray, luminance_factor: float, condition: Mapping[str, Any],
+                    rng: np.random.Generator) -> int:
+        """Index of the patch judged most neutral among patches as seen (module docstring).
+
+        Parameters
+        ----------
+        patch_xyz_cd_m2
+            (N, 3) absolute XYZ each patch sent to the eye (its texels' mean).
+        luminance_factor
+            The array's luminance factor: the white is the median patch's Y divided by it.
+        condition, rng
+            As for :meth:`choose` (the same random draws, in the same order).
+
+        Raises
+        ------
+        InputError
+            When the patches sent no light.
+        """
+        xyz = np.asarray(patch_xyz_cd_m2, dtype=float)
+        white_y = float(np.median(xyz[:, 1])) / float(luminance_factor)
+        if not (np.isfinite(white_y) and white_y > 0):
+            raise InputError("neutral-point observer: the patches seen are dark")
+        white = self._trial_white(condition, rng)
+        return int(np.argmin(self.ucs_chroma_xyz(100.0 * xyz / white_y, white, rng)))
 
 
 def next_action(cursor: int, target: int, positions: list[tuple[int, int]]) -> str:

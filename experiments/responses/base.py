@@ -5,12 +5,22 @@ that showed a stimulus (devices with a clock reset it then) and *polls* it
 for :class:`Response` objects. Response time is measured from that swap:
 ``rt_ms = (host_time_ns - swap_time_ns) / 1e6`` on the host clock, and the
 device's own time where it has one.
+
+A trial's :class:`Query` carries ``view``, the presenter's
+:meth:`~experiments.session.presenter.Presenter.observe`: a model observer
+calls it to see what the display shows (the frame read back and taken
+through the display model, on the surface display; None from a presenter
+that renders nothing, and the observer judges the stimulus parameters).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
+
+#: ``view() -> observation | None``: what the display shows now, as a model observer sees it.
+View = Callable[[], Any]
 
 
 @dataclass(frozen=True)
@@ -51,11 +61,14 @@ class Query:
         The trial's :class:`~experiments.tasks.base.TrialContext` (trials only).
     state
         The trial's :class:`~experiments.tasks.base.TrialState` (trials only).
+    view
+        What the display shows (module docstring); None: nothing to look at.
     """
 
     kind: str
     context: Any = None
     state: Any = None
+    view: View | None = None
 
 
 @runtime_checkable

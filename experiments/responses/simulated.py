@@ -5,8 +5,9 @@ open response window and hands it back as a
 :class:`~experiments.responses.base.Response` whose host time is the swap
 time plus the policy's response time -- no sleeping, so simulated sessions run
 as fast as the engine allows. A simulated observer has no device clock. :func:`task_observer` builds the usual policy
-from a task's own model observer (:meth:`experiments.tasks.base.Task.simulate`)
-and the protocol's key map, with a random generator per trial and key press
+from a task's own model observer (:meth:`experiments.tasks.base.Task.simulate`,
+which looks at the display through the query's ``view`` where the presenter
+gives one) and the protocol's key map, with a random generator per trial and key press
 derived from the session seed, so a resumed run answers identically.
 """
 
@@ -115,7 +116,7 @@ def task_observer(task: Any, keys: Mapping[str, str], observer: Mapping[str, Any
                 (a for a in key_of if a != "abort"), None)
             return None if action is None else (key_of[action], response_time_s)
         rng = np.random.default_rng([seed, 3, query.context.index, query.state.steps])
-        action = task.simulate(query.state, query.context, observer, rng)
+        action = task.simulate(query.state, query.context, observer, rng, view=query.view)
         if action not in key_of:
             raise InputError(f"simulated observer chose action {action!r}, which no key is mapped to")
         return key_of[action], response_time_s

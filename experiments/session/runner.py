@@ -290,7 +290,7 @@ class _Runner:
         first_swap = swap = self._show(stimulus)
         self.store.event("shown", {"trial": planned.index}, t_ns=swap)
         self.progress.shown(planned.index, planned.block)
-        query = Query("trial", context, state)
+        query = Query("trial", context, state, view=self.presenter.observe)
         self.responder.arm(swap, query)
         timeout_s = self.protocol.response.timeout_s
         waited_from = time.perf_counter()
@@ -305,7 +305,7 @@ class _Runner:
                         state = self.task.start(context, np.random.default_rng([self.seed, 2, planned.index]))
                         params, stimulus = self._stimulus(planned, state.stimulus)
                         first_swap = swap = self._show(stimulus)
-                        query = Query("trial", context, state)
+                        query = Query("trial", context, state, view=self.presenter.observe)
                         self.responder.arm(swap, query)
                         waited_from = time.perf_counter()
                         continue

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from experiments.responses.base import View
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from experiments.tasks.forced_choice import ACTION
@@ -105,7 +106,7 @@ class Adjustment(Task):
         return Continue()
 
     def simulate(self, state: TrialState, context: TrialContext, observer: Mapping[str, Any],
-                 rng: np.random.Generator) -> str:
+                 rng: np.random.Generator, view: View | None = None) -> str:
         if "observer_targets" not in state.truth:
             sd = float(observer.get("sd", 0.0))
             targets = dict(observer.get("targets", {}))

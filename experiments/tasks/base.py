@@ -12,7 +12,8 @@ trial's :class:`Outcome` (the value given to the adaptive procedure, the
 recorded answer, extra columns).
 
 :meth:`Task.simulate` is the task's model observer: given the trial state and
-the observer's parameters it picks an action, so ``--simulate`` runs drive the
+the observer's parameters (and, from a presenter that renders, a ``view`` of
+the displayed frame) it picks an action, so ``--simulate`` runs drive the
 same code path as a real keypad (through
 :class:`experiments.responses.simulated.SimulatedResponder`).
 
@@ -28,6 +29,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from experiments.responses.base import View
 from surfacedisplay.config.spec import Obj
 
 
@@ -142,8 +144,13 @@ class Task:
         raise TypeError(f"task {self.name!r} takes no answers")
 
     def simulate(self, state: TrialState, context: TrialContext, observer: Mapping[str, Any],
-                 rng: np.random.Generator) -> str:
-        """The action a model observer with parameters ``observer`` takes now."""
+                 rng: np.random.Generator, view: View | None = None) -> str:
+        """The action a model observer with parameters ``observer`` takes now.
+
+        ``view`` (the trial query's): what the display shows, for observers
+        that judge the displayed frame; None, or a view that gives None, and
+        they judge the stimulus parameters.
+        """
         raise TypeError(f"task {self.name!r} has no simulated observer")
 
     def state_dict(self) -> dict[str, Any] | None:

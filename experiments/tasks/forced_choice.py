@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from experiments.responses.base import View
 from experiments.staircases import psychometric
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
@@ -63,7 +64,7 @@ class ForcedChoice(Task):
                             fields={"target": choices[state.truth["target"]]}))
 
     def simulate(self, state: TrialState, context: TrialContext, observer: Mapping[str, Any],
-                 rng: np.random.Generator) -> str:
+                 rng: np.random.Generator, view: View | None = None) -> str:
         choices = self.parameters["choices"]
         p = _p_correct(observer, context, len(choices))
         target = state.truth["target"]

@@ -22,7 +22,8 @@ Two modes (``mode``):
     :mod:`experiments.tasks.scaling`).
 
 Actions: ``left`` and ``right`` (the glossier side). The simulated observer
-is :class:`experiments.observers.gloss.GlossObserver`.
+is :class:`experiments.observers.gloss.GlossObserver`; on a presenter that
+renders it judges the samples as shown (the query's ``view``).
 """
 
 from __future__ import annotations
@@ -33,7 +34,9 @@ from typing import Any
 
 import numpy as np
 
-from experiments.observers.gloss import GlossObserver
+from experiments.observers.gloss import GlossObserver, highlight_contrast
+from experiments.observers.seen import look, region_xyz
+from experiments.responses.base import View
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from experiments.tasks.scaling import thurstone_case_v, win_matrix
@@ -120,12 +123,20 @@ class GlossScaling(Task):
         return Done(Outcome(correct=test_chosen, value=action, fields=fields))
 
     def simulate(self, state: TrialState, context: TrialContext, observer: Mapping[str, Any],
-                 rng: np.random.Generator) -> str:
+                 rng: np.random.Generator, view: View | None = None) -> str:
+        """The glossier side to the model observer: as seen where ``view`` gives a frame, else by the samples' gloss."""
+        model = GlossObserver.from_parameters(observer)
+        seen = look(view, "gloss_samples")
+        if seen is not None:
+            samples = seen.stimulus.description["samples"]
+            if len(samples) != 2:
+                raise InputError(f"gloss_scaling: the frame seen shows {len(samples)} samples, not a pair")
+            left_c, right_c = (highlight_contrast(region_xyz(seen, int(s["palette"]))[:, 1]) for s in samples)
+            return "left" if model.first_looks_glossier(left_c, right_c, rng) else "right"
         left, right = state.truth["left_gu"], state.truth["right_gu"]
         if left is None or right is None:
             raise InputError("gloss_scaling: the simulated observer needs both samples' gloss "
                              "(a staircase level and the reference factor)")
-        model = GlossObserver.from_parameters(observer)
         return "left" if model.first_is_glossier(float(left), float(right), rng) else "right"
 
 

@@ -45,7 +45,8 @@ its running estimate.
 
 The task keeps the series between trials; :meth:`NeutralPoint.state_dict`
 and :meth:`NeutralPoint.load_state` carry them across a resumed session.
-The simulated observer is :class:`experiments.observers.neutral_point.NeutralPointObserver`.
+The simulated observer is :class:`experiments.observers.neutral_point.NeutralPointObserver`;
+on a presenter that renders it judges the frame shown (the query's ``view``).
 """
 
 from __future__ import annotations
@@ -56,6 +57,8 @@ from typing import Any
 import numpy as np
 
 from experiments.observers.neutral_point import NeutralPointObserver, next_action
+from experiments.observers.seen import look, region_means
+from experiments.responses.base import View
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from stimuli.patch_array import lattice_offsets, layout_positions, move_cursor
@@ -303,12 +306,22 @@ class NeutralPoint(Task):
         return {key: np.mean(np.asarray(values, dtype=float), axis=0).tolist() for key, values in pooled.items()}
 
     def simulate(self, state: TrialState, context: TrialContext, observer: Mapping[str, Any],
-                 rng: np.random.Generator) -> str:
+                 rng: np.random.Generator, view: View | None = None) -> str:
+        """The observer picks its patch once a trial (from the frame shown, where ``view`` gives one), walks there."""
         if "observer_target" not in state.truth:
             model = NeutralPointObserver.from_parameters(observer)
-            state.truth["observer_target"] = model.choose(self.patch_uv(state.stimulus),
-                                                          float(state.stimulus["luminance_factor"]),
-                                                          context.condition, rng)
+            factor = float(state.stimulus["luminance_factor"])
+            seen = look(view, "patch_array")
+            if seen is None:
+                target = model.choose(self.patch_uv(state.stimulus), factor, context.condition, rng)
+            else:
+                patches = seen.stimulus.description["patches"]
+                shown_uv = np.asarray([patch["uv"] for patch in patches], dtype=float)
+                asked_uv = self.patch_uv(state.stimulus)
+                if shown_uv.shape != asked_uv.shape or not np.allclose(shown_uv, asked_uv, atol=1e-9):
+                    raise InputError("neutral_point: the frame the observer saw does not show this trial's array")
+                target = model.choose_seen(region_means(seen, patches), factor, context.condition, rng)
+            state.truth["observer_target"] = target
         return next_action(int(state.stimulus["cursor"]), int(state.truth["observer_target"]), self.positions)
 
     # -- state across trials (resume) ----------------------------------------------

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from experiments.responses.base import View
 from experiments.tasks import register
 from experiments.tasks.base import Continue, Done, Outcome, Task, TrialContext, TrialState
 from experiments.tasks.forced_choice import ACTION
@@ -51,7 +52,7 @@ class Rating(Task):
         return Done(Outcome(correct=None, value=float(values[action])))
 
     def simulate(self, state: TrialState, context: TrialContext, observer: Mapping[str, Any],
-                 rng: np.random.Generator) -> str:
+                 rng: np.random.Generator, view: View | None = None) -> str:
         mean = observer.get("mean", 0.0)
         if mean == "level":
             centre = float(context.level if context.level is not None else 0.0)

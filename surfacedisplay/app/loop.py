@@ -19,6 +19,16 @@ One iteration (one frame):
    scene rendered to XYZ and through the final pass to counts, read back,
    and its non-finite values counted (logged with the frame).
 
+A session drives the loop through :class:`LoopHooks` (the session presenter,
+:mod:`surfacedisplay.app.session_presenter`): ``before_frame`` runs at the start
+of each frame, before the latch (it runs the session's commands: uploads, a
+stimulus or screen switch, a booth switch) and returns the :class:`FramePlan`
+— what the surface shows (:class:`~surfacedisplay.app.scene_state.SurfaceContent`),
+which texel-grid presenter draws it, and fields for the frame's log record;
+``before_swap`` sees the drawn frame (a read-back for a model observer), and
+``after_swap`` the complete record with the swap time (a switch's flip time,
+whether it was late) before it is written.
+
 Device threads stamp and decode samples on their own; the loop only copies
 the latest ones, so a slow, stale or unplugged device never holds a frame
 (the sample-synchronised latch waits only for a sample predicted within its
@@ -39,7 +49,7 @@ from surfacedisplay.app.arrivals import ArrivalClock
 from surfacedisplay.app.frame_log import FrameLog
 from surfacedisplay.app.pacing import SYNC_MIN_PERIOD_S, FramePacer
 from surfacedisplay.app.presenter import DIRECT, TexelGridPresenter
-from surfacedisplay.app.scene_state import USED_SENSOR, FrameInputs, LiveScene, LiveSceneBuilder
+from surfacedisplay.app.scene_state import USED_SENSOR, FrameInputs, LiveScene, LiveSceneBuilder, SurfaceContent
 from surfacedisplay.app.sensors import DeviceReading, SensorHub, SensorSnapshot
 from surfacedisplay.devices.accelerometer import Tilt
 from surfacedisplay.devices.head_tracker import HeadPose
@@ -142,6 +152,39 @@ class FrameContext:
     snapshot: SensorSnapshot
     window: LoopWindow
     record: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class FramePlan:
+    """What a frame shows, as a session's :meth:`LoopHooks.before_frame` plans it.
+
+    Attributes
+    ----------
+    content
+        What the surface shows (None: the base scene's surface).
+    presenter
+        The texel-grid presenter that draws it (None: the loop's own).
+    record
+        Fields added to the frame's log record (what is shown, a switch).
+    """
+
+    content: SurfaceContent | None = None
+    presenter: TexelGridPresenter | None = None
+    record: dict[str, Any] = field(default_factory=dict)
+
+
+class LoopHooks(Protocol):
+    """How a session drives the loop (module docstring)."""
+
+    def before_frame(self, number: int) -> FramePlan:
+        """Start of a frame, before the latch: run pending work; what this frame shows."""
+        ...
+
+    def before_swap(self, frame: FrameContext) -> None:
+        """The frame is drawn and not yet shown (``frame.window.read_back()`` reads it)."""
+
+    def after_swap(self, frame: FrameContext) -> None:
+        """The frame is shown; ``frame.record`` has its times (``swap_end_ns``) and ``dropped``."""
 
 
 @dataclass
@@ -288,12 +331,15 @@ class LiveLoop:
         """End the run after the current frame (safe from the hook or a signal handler)."""
         self._stop_requested = True
 
-    def _draw(self, scene: LiveScene, flare: bool) -> str:
+    def _draw(self, scene: LiveScene, flare: bool, presenter: TexelGridPresenter | None = None) -> str:
         output_bits = int(self.window.bits)
-        if self.presenter is not None:
-            return self.presenter.draw(scene, self.window.framebuffer, self.display_model, output_bits, flare=flare)
+        presenter = presenter or self.presenter
+        if presenter is not None:
+            return presenter.draw(scene, self.window.framebuffer, self.display_model, output_bits, flare=flare,
+                                  flare_scene=scene.flare_scene)
         framebuffer = self.window.framebuffer
-        self.renderer.draw(scene, framebuffer, display=self.display_model, output_bits=output_bits, flare=flare)
+        self.renderer.draw(scene, framebuffer, display=self.display_model, output_bits=output_bits, flare=flare,
+                           flare_scene=scene.flare_scene)
         return DIRECT
 
     def _sync_wait(self) -> dict[str, Any] | None:
@@ -323,7 +369,10 @@ class LiveLoop:
         }
 
     def run(
-        self, options: LoopOptions | None = None, on_frame: Callable[[FrameContext], None] | None = None
+        self,
+        options: LoopOptions | None = None,
+        on_frame: Callable[[FrameContext], None] | None = None,
+        hooks: LoopHooks | None = None,
     ) -> LoopResult:
         """Run until a stop condition; return the result (also the log's summary record).
 
@@ -333,6 +382,8 @@ class LiveLoop:
             Stop conditions and checks.
         on_frame
             Called for every frame after the draw and before the swap.
+        hooks
+            A session's hooks (module docstring); None shows the base scene.
 
         Returns
         -------
@@ -365,20 +416,28 @@ class LiveLoop:
                 if self.window.should_close:
                     result.stop = STOP_CLOSED
                     break
+                plan = hooks.before_frame(number) if hooks is not None else FramePlan()
+                if self._stop_requested:
+                    result.stop = STOP_REQUESTED
+                    break
                 sync = self._sync_wait()
 
                 latch_ns = time.perf_counter_ns()
                 snapshot = self.sensors.snapshot()
-                scene, inputs = self.builder.build(snapshot)
+                scene, inputs = self.builder.build(snapshot, plan.content)
                 render_start_ns = time.perf_counter_ns()
-                present = self._draw(scene, options.flare)
+                present = self._draw(scene, options.flare, plan.presenter)
                 render_end_ns = time.perf_counter_ns()
                 record = self._frame_record(number, snapshot, inputs)
                 record["present"] = present
+                record.update(plan.record)
                 if sync is not None:
                     record["sync"] = sync
+                frame = FrameContext(number, scene, inputs, snapshot, self.window, record)
                 if on_frame is not None:
-                    on_frame(FrameContext(number, scene, inputs, snapshot, self.window, record))
+                    on_frame(frame)
+                if hooks is not None:
+                    hooks.before_swap(frame)
                 swap_start_ns = time.perf_counter_ns()
                 self.window.swap()
                 swap_end_ns = time.perf_counter_ns()
@@ -413,6 +472,8 @@ class LiveLoop:
                     result.checks += 1
                     if check["nonfinite_xyz"] or check["nonfinite_counts"]:
                         result.nonfinite_check_frames += 1
+                if hooks is not None:
+                    hooks.after_swap(frame)
                 if self.log is not None:
                     self.log.write(record)
                 result.frames += 1
@@ -442,6 +503,7 @@ class LiveLoop:
             "scene": {
                 "booth_source": inputs.booth_source,
                 "map_source": inputs.map_source,
+                "render_source": inputs.render_source,
                 "channels": inputs.channels,
                 "observer_m": inputs.observer_m,
                 "pitch_rad": inputs.pitch_rad,

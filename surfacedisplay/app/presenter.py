@@ -94,6 +94,7 @@ class TexelGridPresenter:
         output_bits: int,
         *,
         flare: bool = True,
+        flare_scene: Scene | None = None,
     ) -> str:
         """Draw a frame into ``framebuffer``; return the mode used.
 
@@ -109,14 +110,19 @@ class TexelGridPresenter:
             The framebuffer's depth.
         flare
             Subtract the predicted screen flare.
+        flare_scene
+            The scene whose source lights the screen, where it is not ``scene``'s
+            (:meth:`GpuRenderer.draw <surfacedisplay.render.gpu.GpuRenderer.draw>`).
         """
         mode = self.mode_for(scene, framebuffer)
         if mode == DIRECT:
-            self.renderer.draw(scene, framebuffer, display=display_model, output_bits=output_bits, flare=flare)
+            self.renderer.draw(scene, framebuffer, display=display_model, output_bits=output_bits, flare=flare,
+                               flare_scene=flare_scene)
             return mode
         height, width = scene.shape
         _, counts, grid = self._grid_target((width, height))
-        self.renderer.draw(scene, grid, display=display_model, output_bits=output_bits, flare=flare)
+        self.renderer.draw(scene, grid, display=display_model, output_bits=output_bits, flare=flare,
+                           flare_scene=flare_scene)
         program = self._magnify_program()
         target_w, target_h = framebuffer.size
         key = (id(display_model), int(output_bits), int(target_h))

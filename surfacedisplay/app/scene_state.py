@@ -22,6 +22,15 @@ display pose (accelerometer)
     Pitch and roll from the averaged gravity direction, about the scene's
     pivot with its screen offset (yaw is not observable and stays 0).
 
+What the surface shows (:class:`SurfaceContent`, given per frame by the
+session presenter: a trial's stimulus or a screen's card) replaces the base
+scene's surface. A stimulus that asks to be rendered under a given source
+(``render_source``: the neutral-point arrays are rendered under A whatever the
+booth shows) is rendered under that source's map and spectrum; a screen card
+is rendered under the booth's light, or under its ``dark_source`` while the
+booth is off. Either way the screen flare comes from the booth's sensed light
+(:attr:`LiveScene.flare_source`, :attr:`LiveScene.flare_scene`).
+
 A stale device keeps its last good value (the snapshot holds it); a device
 that never delivered a sample, or a value that is not finite, leaves the
 scene's own value. :class:`FrameInputs` records, per device, which value was
@@ -37,9 +46,10 @@ measured ones.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from functools import cached_property
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
 
@@ -49,6 +59,7 @@ from surfacedisplay.geometry import DisplayPose
 from surfacedisplay.lighting.booth import LightSource
 from surfacedisplay.lighting.fis import MipPyramid
 from surfacedisplay.lighting.median_cut import MedianCutLights
+from surfacedisplay.materials.maps import MaterialMaps
 from surfacedisplay.render.scene import Scene
 from surfacedisplay.spectral.basis import ChannelBasis
 
@@ -110,10 +121,14 @@ class LiveScene(Scene):
         None to use the source's own (:attr:`Scene.illuminant_channels`).
     shared
         Where ``lights`` and ``pyramid`` come from; None computes them per scene.
+    flare_source
+        The booth source whose light falls on the screen when the surface is
+        rendered under another one (None: the scene's own source).
     """
 
     measured_channels: np.ndarray | None = None
     shared: SourceDataCache | None = field(default=None, repr=False)
+    flare_source: str | None = None
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -125,6 +140,15 @@ class LiveScene(Scene):
                 )
             channels.setflags(write=False)
             object.__setattr__(self, "measured_channels", channels)
+        if self.flare_source is not None:
+            self.booth.source(self.flare_source)
+
+    @cached_property
+    def flare_scene(self) -> LiveScene:
+        """The scene whose source lights the screen: the final pass subtracts its flare (``self`` by default)."""
+        if self.flare_source is None or self.flare_source == self.source_name:
+            return self
+        return cast("LiveScene", self.with_(source_name=self.flare_source, flare_source=None, measured_channels=None))
 
     @cached_property
     def lights(self) -> MedianCutLights:
@@ -147,6 +171,30 @@ class LiveScene(Scene):
 
 
 @dataclass(frozen=True)
+class SurfaceContent:
+    """What the surface shows instead of the base scene's: a stimulus or a screen's card.
+
+    Attributes
+    ----------
+    maps
+        The material maps (their channel count must be the scene basis').
+    render_source
+        The booth source the surface is rendered under whatever the booth
+        shows (a stimulus' ``render_source``); None: the booth's light.
+    dark_source
+        The source a surface without ``render_source`` is rendered under while
+        the booth is off (a screen stays legible in the dark booth); None: dark.
+    label
+        What the frame log records about it (``{"kind": "screen", "screen": "break"}``, ...).
+    """
+
+    maps: MaterialMaps
+    render_source: str | None = None
+    dark_source: str | None = None
+    label: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class FrameInputs:
     """What a frame took from the sensors, for the frame log.
 
@@ -166,6 +214,9 @@ class FrameInputs:
         Kind to how its value entered (``sensor``, ``last_good`` or ``scene``).
     rejected
         Kinds whose sample was refused here (a non-finite value).
+    render_source
+        The source the surface was rendered under (``map_source`` unless the
+        content asked for another; ``off`` for the dark booth).
     """
 
     booth_source: str | None
@@ -176,6 +227,7 @@ class FrameInputs:
     roll_rad: float
     used: dict[str, str]
     rejected: tuple[str, ...] = ()
+    render_source: str | None = None
 
 
 def normalised_channels(basis: ChannelBasis, channels: np.ndarray) -> np.ndarray | None:
@@ -209,18 +261,38 @@ class LiveSceneBuilder:
         self._fallback = base.source_name if base.source_name in self._booth_sources else sorted(self._booth_sources)[0]
         self._map_source = base.source_name
 
+    def check_content(self, content: SurfaceContent) -> None:
+        """Refuse content the scene cannot render (one InputError line).
+
+        Raises
+        ------
+        InputError
+            For maps of another channel count than the scene's basis, or a
+            source the booth does not have.
+        """
+        if content.maps.channels != self.base.basis.channels:
+            raise InputError(f"live display: the surface has {content.maps.channels} reflectance channels; the "
+                             f"display renders {self.base.basis.channels} (the scene's basis)")
+        for name in (content.render_source, content.dark_source):
+            if name is not None and name not in self._booth_sources:
+                raise InputError(f"live display: the booth has no source {name!r} to render under "
+                                 f"(has: {', '.join(sorted(self._booth_sources))})")
+
     def _used(self, reading: DeviceReading | None) -> str:
         if reading is None or not reading.present:
             return USED_SCENE
         return USED_LAST_GOOD if reading.stale else USED_SENSOR
 
-    def build(self, snapshot: SensorSnapshot) -> tuple[LiveScene, FrameInputs]:
+    def build(self, snapshot: SensorSnapshot, content: SurfaceContent | None = None) -> tuple[LiveScene, FrameInputs]:
         """The frame's scene and what it took from ``snapshot``.
 
         Parameters
         ----------
         snapshot
             The sensor state at the frame's latch.
+        content
+            What the surface shows (None: the base scene's surface);
+            checked with :meth:`check_content` beforehand.
 
         Returns
         -------
@@ -251,7 +323,14 @@ class LiveSceneBuilder:
                     if channels is None:
                         rejected.append("spectrometer")
                         used["spectrometer"] = USED_SCENE
-        source_name = self._map_source
+        source_name = render_source = self._map_source
+        surface = base.surface
+        if content is not None:
+            surface = content.maps
+            if content.render_source is not None:
+                render_source, channels = content.render_source, None
+            elif source_name == OFF and content.dark_source is not None:
+                render_source, channels = content.dark_source, None
 
         # observer
         observer = base.observer_m
@@ -279,8 +358,9 @@ class LiveSceneBuilder:
                     rejected.append("accelerometer")
                     used["accelerometer"] = USED_SCENE
 
-        sensed = {"source_name": source_name, "pose": pose, "observer_m": observer}
-        scene = LiveScene(**(self._base_fields | sensed), measured_channels=channels, shared=self.cache)
+        sensed = {"source_name": render_source, "pose": pose, "observer_m": observer, "surface": surface}
+        scene = LiveScene(**(self._base_fields | sensed), measured_channels=channels, shared=self.cache,
+                          flare_source=None if render_source == source_name else source_name)
         inputs = FrameInputs(
             booth_source=booth_source,
             map_source=source_name,
@@ -290,5 +370,6 @@ class LiveSceneBuilder:
             roll_rad=float(pose.roll_rad),
             used=used,
             rejected=tuple(rejected),
+            render_source=render_source,
         )
         return scene, inputs

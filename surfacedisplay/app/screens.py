@@ -9,11 +9,12 @@ final pass. Text therefore has a calibrated luminance (paper ≈ 0.8 · E / π) 
 screen never shows a colour the booth does not light, so it does not disturb the
 observer's adaptation the way a self-luminous white page would.
 
-:func:`text_card` rasterises the message (:func:`surfacedisplay.app.text.text_coverage`,
-DejaVu Sans) at the card's texel grid and mixes the paper and ink reflectances
+:func:`screen_card` gives the card of a screen kind; :func:`text_card`
+rasterises the message (:func:`surfacedisplay.app.text.text_coverage`, DejaVu Sans) at the card's texel grid and mixes the paper and ink reflectances
 by the glyph coverage; :func:`grey_card` is the blank; :func:`mask_card` a
 random pattern of neutral squares (a pattern mask); :func:`countdown_text` the
-adaptation screen's message.
+adaptation screen's message. :func:`fitted_text_card` sets a long message in
+smaller letters (down to :data:`MIN_FONT_HEIGHT_M`) rather than refusing it.
 
 Reflectances are assumptions stated here, not measurements: the paper's
 luminous reflectance 0.80 (typical uncoated white office paper), the ink's 0.04
@@ -45,6 +46,13 @@ CARD_ALPHA = 0.3
 TEXT_TEXEL_M = 0.25e-3
 #: Letter height (the em square) on the card, metres.
 FONT_HEIGHT_M = 5.0e-3
+#: The smallest letter height a long message is set in, metres.
+MIN_FONT_HEIGHT_M = 2.0e-3
+#: Each try of :func:`fitted_text_card` sets the letters this much smaller.
+FONT_SHRINK = 0.85
+#: Screen kinds shown as a grey card, a pattern mask; the others carry text.
+BLANK_KINDS = ("blank",)
+MASK_KINDS = ("mask",)
 #: Most texels a card may have (a guard; 1600 x 1200 at 0.1 mm is already 16 x 12 cm).
 MAX_CARD_TEXELS = 4_000_000
 
@@ -125,6 +133,63 @@ def text_card(text: str, geometry: CardGeometry, basis: ChannelBasis, *, font_he
     coverage = text_coverage(text, (width, height), font_px=font_px)
     weights = np.stack([1.0 - coverage, coverage], axis=-1)
     return _card(geometry, basis, weights, np.stack([_flat(paper), _flat(ink)]))
+
+
+def fitted_text_card(text: str, geometry: CardGeometry, basis: ChannelBasis, *,
+                     font_height_m: float = FONT_HEIGHT_M, min_font_height_m: float = MIN_FONT_HEIGHT_M,
+                     paper: float = PAPER_REFLECTANCE, ink: float = INK_REFLECTANCE) -> MaterialMaps:
+    """:func:`text_card` in the largest letters, from ``font_height_m`` down, in which ``text`` fits.
+
+    Each try sets the letters :data:`FONT_SHRINK` times smaller, down to
+    ``min_font_height_m``.
+
+    Raises
+    ------
+    InputError
+        When the text does not fit even at ``min_font_height_m``.
+
+    Examples
+    --------
+    >>> from surfacedisplay.spectral import ChannelBasis
+    >>> words = " ".join(["adapt"] * 60)
+    >>> card = fitted_text_card(words, CardGeometry((0.08, 0.06), 0.4e-3), ChannelBasis.default(3))
+    >>> card.rho_d.shape[:2]
+    (150, 200)
+    """
+    height_m = float(font_height_m)
+    while True:
+        try:
+            return text_card(text, geometry, basis, font_height_m=height_m, paper=paper, ink=ink)
+        except InputError:
+            smaller = height_m * FONT_SHRINK
+            if smaller < float(min_font_height_m) * (1.0 - 1e-9):
+                raise
+            height_m = max(smaller, float(min_font_height_m))
+
+
+def screen_card(kind: str, text: str, geometry: CardGeometry, basis: ChannelBasis, *, seed: int = 0) -> MaterialMaps:
+    """The card of a screen between trials.
+
+    Parameters
+    ----------
+    kind
+        ``blank`` (a grey card), ``mask`` (a pattern mask seeded by ``seed``),
+        or a screen with text (instructions, break, adaptation, end; a grey
+        card when the text is empty).
+    text
+        The message.
+    geometry
+        The card's size and texel pitch.
+    basis
+        The channel basis the renderer uses.
+    seed
+        The mask's seed.
+    """
+    if kind in MASK_KINDS:
+        return mask_card(geometry, basis, seed)
+    if kind in BLANK_KINDS or not text.strip():
+        return grey_card(geometry, basis)
+    return fitted_text_card(text, geometry, basis)
 
 
 def grey_card(geometry: CardGeometry, basis: ChannelBasis, reflectance: float = BLANK_REFLECTANCE) -> MaterialMaps:

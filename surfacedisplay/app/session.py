@@ -28,7 +28,7 @@ from typing import Any
 from surfacedisplay.app.arrivals import ArrivalClock
 from surfacedisplay.app.display_setup import load_display_model, simulated_display_model
 from surfacedisplay.app.frame_log import VERSION, FrameLog
-from surfacedisplay.app.loop import FrameContext, LiveLoop, LoopOptions, LoopResult
+from surfacedisplay.app.loop import FrameContext, LiveLoop, LoopHooks, LoopOptions, LoopResult
 from surfacedisplay.app.pacing import FramePacer
 from surfacedisplay.app.presenter import TexelGridPresenter
 from surfacedisplay.app.scene_state import LiveSceneBuilder
@@ -37,7 +37,7 @@ from surfacedisplay.app.window import LiveWindow
 from surfacedisplay.devices.base import poll_until
 from surfacedisplay.display.model import DisplayModel
 from surfacedisplay.errors import DeviceError, InputError
-from surfacedisplay.lab.hardware import DeviceSet, load_hardware, open_devices
+from surfacedisplay.lab.hardware import DeviceSet, HardwareConfig, load_hardware, open_devices
 from surfacedisplay.lab.simulation import Choreography, place_twins
 from surfacedisplay.lighting.classify import BoothLightMonitor
 from surfacedisplay.render.gpu import GpuRenderer
@@ -58,7 +58,7 @@ class LiveConfig:
     simulate
         Use the simulated twins.
     hardware
-        Hardware file (None with ``simulate``: all three twins).
+        Hardware file, or its loaded configuration (None with ``simulate``: all three twins).
     monitor
         Monitor index for full screen.
     windowed_size
@@ -90,11 +90,13 @@ class LiveConfig:
     direct
         Draw at the window's size in the renderer instead of at the texel
         grid and magnified (the same codes, more work).
+    close_keys
+        Esc and Q close the window (off in experiment sessions).
     """
 
     scene: str | Path
     simulate: bool = False
-    hardware: str | Path | None = None
+    hardware: str | Path | HardwareConfig | None = None
     monitor: int = 0
     windowed_size: tuple[int, int] | None = None
     frames: int | None = None
@@ -111,10 +113,13 @@ class LiveConfig:
     flare: bool = True
     vsync: bool = True
     direct: bool = False
+    close_keys: bool = True
 
     def check(self) -> None:
         """Refuse contradictory settings (one InputError line)."""
-        if self.simulate == (self.hardware is not None):
+        if self.simulate == (self.hardware is not None) and not (self.simulate and isinstance(self.hardware,
+                                                                                             HardwareConfig)):
+            # a loaded configuration with simulate: its devices' twins (a lab file with simulate: true)
             raise InputError("live: give exactly one of --simulate and --hardware HW.yaml")
         if (self.motion != "static" or self.faults) and not self.simulate:
             raise InputError("live: --motion and --faults move the simulated twins; they need --simulate")
@@ -174,8 +179,11 @@ class LiveSession:
     def _open(self) -> None:
         config = self.config
         scene = self.scene = load_scene(config.scene)
-        hardware = load_hardware(config.hardware) if config.hardware is not None else None
-        window = self.window = LiveWindow(config.monitor, config.windowed_size, vsync=config.vsync)
+        hardware = config.hardware
+        if isinstance(hardware, (str, Path)):
+            hardware = load_hardware(hardware)
+        window = self.window = LiveWindow(config.monitor, config.windowed_size, vsync=config.vsync,
+                                          close_keys=config.close_keys)
         self._closing.callback(window.close)
         display_model = self.display_model
         if display_model is None:
@@ -292,8 +300,13 @@ class LiveSession:
         window.ctx.finish()
 
     # -- running ---------------------------------------------------------------------------
-    def run(self, on_frame: Callable[[FrameContext], None] | None = None) -> LoopResult:
+    def run(
+        self, on_frame: Callable[[FrameContext], None] | None = None, hooks: LoopHooks | None = None
+    ) -> LoopResult:
         """Run the loop (with the simulated motion, if any) and return its :class:`LoopResult`.
+
+        ``on_frame`` and ``hooks`` go to :meth:`LiveLoop.run <surfacedisplay.app.loop.LiveLoop.run>`
+        (the session presenter drives the loop with its hooks).
 
         SIGTERM ends the run after the current frame, so the log gets its summary.
         For the run, Python's thread switch interval is cut to
@@ -315,7 +328,7 @@ class LiveSession:
         switch_interval_s = sys.getswitchinterval()
         sys.setswitchinterval(min(switch_interval_s, GIL_SWITCH_INTERVAL_S))
         try:
-            return loop.run(self.options, on_frame)
+            return loop.run(self.options, on_frame, hooks)
         finally:
             sys.setswitchinterval(switch_interval_s)
             if previous is not None:

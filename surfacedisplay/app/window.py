@@ -54,6 +54,9 @@ class LiveWindow:
         Swap on the vertical retrace (``glfwSwapInterval(1)``).
     title
         Window title.
+    close_keys
+        Esc and Q ask the window to close (``surfacedisplay live``); False
+        during an experiment session, where those keys may be the subject's.
 
     Attributes
     ----------
@@ -77,11 +80,13 @@ class LiveWindow:
         bits: int = 10,
         vsync: bool = True,
         title: str = "SurfaceDisplay",
+        close_keys: bool = True,
     ) -> None:
         import glfw  # noqa: PLC0415 - optional heavy dependency (glfw)
         import moderngl  # noqa: PLC0415 - optional heavy dependency (moderngl)
 
         self.glfw_errors: list[str] = []
+        self.close_keys = bool(close_keys)
         glfw.set_error_callback(self._on_error)
         if not glfw.init():
             _default_error_callback(glfw)
@@ -154,11 +159,16 @@ class LiveWindow:
 
     def _on_key(self, window: Any, key: int, scancode: int, action: int, mods: int) -> None:
         glfw = self._glfw
-        if action == glfw.PRESS and key in (glfw.KEY_ESCAPE, glfw.KEY_Q):
+        if self.close_keys and action == glfw.PRESS and key in (glfw.KEY_ESCAPE, glfw.KEY_Q):
             glfw.set_window_should_close(window, True)
 
+    @property
+    def handle(self) -> Any:
+        """The glfw window (for a keyboard response device; None once closed)."""
+        return self._window
+
     def poll(self) -> None:
-        """Handle pending window events (Esc or Q asks the window to close)."""
+        """Handle pending window events (Esc or Q asks the window to close, with ``close_keys``)."""
         self._glfw.poll_events()
 
     def wait_events(self, timeout_s: float) -> None:

@@ -210,7 +210,26 @@ class DisplayModel:
         numpy.ndarray
             (..., 3) absolute XYZ (Y in cd/m²).
         """
-        scalars = self.counts_to_scalars(counts)
+        return self.scalars_to_xyz(self.counts_to_scalars(counts), theta_rad, phi_rad)
+
+    def scalars_to_xyz(
+        self, scalars: np.ndarray, theta_rad: np.ndarray | float = 0.0, phi_rad: np.ndarray | float = 0.0
+    ) -> np.ndarray:
+        """Forward Eq. 1 from the normalised scalars (the LUTs' outputs): ``L_factor · M s + K``.
+
+        Parameters
+        ----------
+        scalars
+            (..., 3) normalised scalars.
+        theta_rad, phi_rad
+            View angles, broadcasting to (...).
+
+        Returns
+        -------
+        numpy.ndarray
+            (..., 3) absolute XYZ (Y in cd/m²).
+        """
+        scalars = _as_triplets(scalars, "scalars")
         factor = self.falloff(theta_rad, phi_rad)[..., None]
         return factor * (scalars @ self.primary_matrix_xyz.T) + self.black_xyz(theta_rad, phi_rad)
 

@@ -10,7 +10,9 @@ this module only moves them:
 * :class:`Choreography` moves them in a thread: the ``demo`` motion sways the
   head (±5 cm across, ±2 cm up and down, 4 s period), rocks the display
   (±4° of pitch, 6 s period) and switches the booth through its sources every
-  5 s; with ``faults`` it also sends what real devices send when things go
+  5 s; the ``sway`` motion moves the head and the display the same way and
+  leaves the booth to whoever switches it (an experiment session switches
+  it per block); with ``faults`` it also sends what real devices send when things go
   wrong — NaN and truncated datagrams, lines with bad checksums, partial
   lines, shaken readings — a 0.5 s tracker dropout every 10 s (the tracker
   goes stale) and an accelerometer unplug of 1 s every 12 s (stale, then a
@@ -33,7 +35,7 @@ from surfacedisplay.lab.hardware import DeviceSet
 from surfacedisplay.render.scene import Scene
 
 #: Motions of :class:`Choreography`.
-MOTIONS = ("static", "demo")
+MOTIONS = ("static", "demo", "sway")
 #: Demo motion parameters.
 HEAD_SWAY_CM = (5.0, 2.0, 0.0)
 HEAD_PERIOD_S = 4.0
@@ -107,7 +109,7 @@ class Choreography:
     scene
         The base scene (the centre of the motion).
     motion
-        ``static`` (nothing moves) or ``demo`` (module docstring).
+        ``static`` (nothing moves), ``demo`` or ``sway`` (module docstring).
     faults
         Also inject the demo's device faults.
     step_s
@@ -181,16 +183,17 @@ class Choreography:
         dropout_done = -1
         unplug_done = -1
         replug_at: float | None = None
-        if self.motion == "demo" and head is not None and centre is not None:
+        moving = self.motion in ("demo", "sway")
+        if moving and head is not None and centre is not None:
             # the twin interpolates the path at every datagram: each one carries a new position
             head.set_path(HeadPath.sway(centre.tolist(), HEAD_SWAY_CM, HEAD_PERIOD_S))
         while not self._mover.stopping.wait(self.step_s):
             t = time.perf_counter() - t0
-            if self.motion == "demo":
+            if moving:
                 if accel is not None:
                     pitch = scene.pose.pitch_rad + PITCH_SWING_RAD * math.sin(2 * math.pi * t / PITCH_PERIOD_S)
                     accel.set_tilt(pitch, scene.pose.roll_rad)
-                if light is not None and self._sources:
+                if self.motion == "demo" and light is not None and self._sources:
                     index = int(t // BOOTH_SWITCH_S) % len(self._sources)
                     if index != source_index:
                         source_index = index

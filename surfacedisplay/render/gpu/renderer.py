@@ -532,6 +532,7 @@ class GpuRenderer:
         output_bits: int = 10,
         dither: bool | None = None,
         flare: bool = True,
+        flare_scene: Scene | None = None,
     ) -> None:
         """Render a frame into a framebuffer, without reading it back (the live loop).
 
@@ -554,6 +555,10 @@ class GpuRenderer:
         output_bits, dither, flare
             Final-pass options (framebuffer depth, ordered dithering, screen
             flare from the booth's median-cut lights).
+        flare_scene
+            The scene whose source lights the screen (its flare is
+            subtracted), where that is not the source the surface is rendered
+            under (a stimulus rendered under A in a daylight booth); None: ``scene``.
         """
         variant = self._checked_variant(scene, variant)
         if display is None:
@@ -564,7 +569,7 @@ class GpuRenderer:
         self._surface_pass(scene, xyz_framebuffer, variant, exposure)
         if self.after_pass is not None:
             self.after_pass()
-        self._final_pass(scene, xyz_texture, framebuffer, display, output_bits, dither, flare)
+        self._final_pass(scene, xyz_texture, framebuffer, display, output_bits, dither, flare, flare_scene)
         if self.after_pass is not None:
             self.after_pass()
 
@@ -601,11 +606,12 @@ class GpuRenderer:
         return self._final_program
 
     def _final_pass(self, scene: Scene, xyz_texture: moderngl.Texture, framebuffer: moderngl.Framebuffer,
-                    display: DisplayModel, output_bits: int, dither: bool | None, flare: bool) -> None:
+                    display: DisplayModel, output_bits: int, dither: bool | None, flare: bool,
+                    flare_scene: Scene | None = None) -> None:
         program = self._final_program_get()
         width, height = framebuffer.size
-        inputs = final_pass_inputs(scene, display, output_bits=output_bits, dither=dither, viewport_height=height,
-                                   flare=flare)
+        inputs = final_pass_inputs(scene if flare_scene is None else flare_scene, display, output_bits=output_bits,
+                                   dither=dither, viewport_height=height, flare=flare)
         program.set(inputs.uniforms)
         program.set(uni.final_pass_geometry(scene, (width, height)))
 
