@@ -3,14 +3,15 @@
 :func:`reference_codes` renders a scene with
 :func:`surfacedisplay.render.reference.render` and takes it through the numpy
 final pass (:func:`surfacedisplay.display.final_pass.final_pass`) the way the
-GPU's ``final_pass.frag.glsl`` does (:func:`frame_final_pass`, for any XYZ
-frame of the scene): each pixel's screen point is its surface
-texel's centre on the screen plane (relief not included: the LCD pixel is
-there), its view angles (:func:`screen_view_angles`) and the predicted screen
-flare (:func:`screen_flare_xyz`) come from the eye and the booth's median-cut
-lights (:func:`surfacedisplay.render.gpu.final.flare_lights`, numpy only), and the counts are encoded for the framebuffer's depth with the
-same ordered dither. It is the live frame's truth, at one pixel per texel or
-spread over a larger window as the renderer spreads it.
+GPU's ``final_pass.frag.glsl`` does (:func:`frame_final_pass`, for any XYZ frame
+of the scene): each pixel's screen point is its surface texel's centre on the
+screen plane (relief not included: the LCD pixel is there), its view angles
+(:func:`screen_view_angles`) and the predicted screen flare
+(:func:`screen_flare_xyz`) come from the eye and the booth's median-cut lights
+(:func:`surfacedisplay.render.gpu.final.flare_lights`, numpy only), and the
+counts are encoded for the framebuffer's depth with the same ordered dither. It
+is the live frame's truth, at one pixel per texel or spread over a larger window
+as the renderer spreads it.
 """
 
 from __future__ import annotations

@@ -10,9 +10,10 @@ screen never shows a colour the booth does not light, so it does not disturb the
 observer's adaptation the way a self-luminous white page would.
 
 :func:`screen_card` gives the card of a screen kind; :func:`text_card`
-rasterises the message (:func:`surfacedisplay.app.text.text_coverage`, DejaVu Sans) at the card's texel grid and mixes the paper and ink reflectances
-by the glyph coverage; :func:`grey_card` is the blank; :func:`mask_card` a
-random pattern of neutral squares (a pattern mask); :func:`countdown_text` the
+rasterises the message (:func:`surfacedisplay.app.text.text_coverage`, DejaVu
+Sans) at the card's texel grid and mixes the paper and ink reflectances by the
+glyph coverage; :func:`grey_card` is the blank; :func:`mask_card` a random
+pattern of neutral squares (a pattern mask); :func:`countdown_text` the
 adaptation screen's message. :func:`fitted_text_card` sets a long message in
 smaller letters (down to :data:`MIN_FONT_HEIGHT_M`) rather than refusing it.
 
